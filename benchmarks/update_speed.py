@@ -1,0 +1,92 @@
+"""Updates/s of RecurrentTD3.train and RecurrentSAC.train at the paper's sizes, against the floor script.
+
+The floor (``../shared/bench/floor_rtd3.py``, a hand-fused PyTorch recurrent TD3 update) runs in a
+subprocess, alternating with the project's measurements in the same run, so both see the same machine.
+
+usage: python benchmarks/update_speed.py [--steps 20] [--rounds 3] [--batch 64] [--len 64] [--floor PATH] [--device cpu]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import subprocess
+import sys
+import time
+
+import numpy as np
+import torch as th
+
+sys.path.insert(0, os.path.dirname(__file__))
+from common import RandomWalkEnv  # noqa: E402
+
+from sb3_recurrent_offpolicy import RecurrentSAC, RecurrentTD3  # noqa: E402
+
+FLOOR = os.path.join(os.path.dirname(__file__), "..", "..", "shared", "bench", "floor_rtd3.py")
+
+
+def project_rate(algo: str, rnn: str, batch: int, length: int, steps: int, device: str, policy_delay: int) -> float:
+    env = RandomWalkEnv(obs_dim=6, action_dim=3)
+    kwargs = dict(policy_delay=policy_delay) if algo == "rtd3" else {}
+    cls = RecurrentTD3 if algo == "rtd3" else RecurrentSAC
+    model = cls(
+        "MlpLstmPolicy" if rnn == "lstm" else "MlpGruPolicy",
+        env,
+        batch_size=batch,
+        context_length=length,
+        learning_starts=3000,
+        buffer_size=10_000,
+        device=device,
+        policy_kwargs=dict(rnn_hidden_size=128, net_arch=[256, 256]),
+        seed=0,
+        **kwargs,
+    )
+    model.learn(3000)  # fills the buffer with random steps, no update yet
+    model.train(gradient_steps=3, batch_size=batch)  # warm-up
+    if device != "cpu":
+        th.cuda.synchronize()
+    start = time.perf_counter()
+    model.train(gradient_steps=steps, batch_size=batch)
+    if device != "cpu":
+        th.cuda.synchronize()
+    return steps / (time.perf_counter() - start)
+
+
+def floor_rate(path: str, rnn: str, batch: int, length: int, steps: int) -> float:
+    out = subprocess.run(
+        [sys.executable, path, "--rnn", rnn, "--batch", str(batch), "--len", str(length), "--steps", str(steps)],
+        capture_output=True, text=True, check=True,
+    ).stdout
+    return float(re.search(r"updates_per_s=([0-9.]+)", out).group(1))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--steps", type=int, default=20)
+    parser.add_argument("--rounds", type=int, default=3)
+    parser.add_argument("--batch", type=int, default=64)
+    parser.add_argument("--len", type=int, default=64)
+    parser.add_argument("--floor", default=FLOOR)
+    parser.add_argument("--device", default="cpu")
+    parser.add_argument("--rnn", nargs="+", default=["lstm", "gru"])
+    args = parser.parse_args()
+    print(f"torch {th.__version__}, threads {th.get_num_threads()}, device {args.device}, B={args.batch} T={args.len}")
+    for rnn in args.rnn:
+        rates: dict[str, list[float]] = {"floor": [], "rtd3": [], "rtd3_delay2": [], "rsac": []}
+        for _ in range(args.rounds):  # alternate so that both see the same machine state
+            if args.device == "cpu" and os.path.exists(args.floor):
+                rates["floor"].append(floor_rate(args.floor, rnn, args.batch, args.len, args.steps))
+            rates["rtd3"].append(project_rate("rtd3", rnn, args.batch, args.len, args.steps, args.device, 1))
+            rates["rtd3_delay2"].append(project_rate("rtd3", rnn, args.batch, args.len, args.steps, args.device, 2))
+            rates["rsac"].append(project_rate("rsac", rnn, args.batch, args.len, args.steps, args.device, 1))
+        med = {k: float(np.median(v)) for k, v in rates.items() if v}
+        line = " | ".join(f"{k} {v:.2f}/s" for k, v in med.items())
+        if "floor" in med:
+            line += f" | rtd3/floor {med['rtd3'] / med['floor']:.2f} | rtd3(delay 2)/floor {med['rtd3_delay2'] / med['floor']:.2f}"
+        print(f"{rnn}: {line}", flush=True)
+        print(f"{rnn} raw: {rates}", flush=True)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,372 @@
+"""Memory-efficient sequence replay buffer.
+
+Storage is flat, one ring of slots per environment column, shape ``(buffer_size // n_envs, n_envs, ...)``.
+An episode of ``L`` transitions takes ``L + 1`` consecutive slots of its column: slot ``i`` holds
+``o_i, a_i, r_i, terminated_i`` and the extra last slot holds the final observation ``o_L``, so
+each observation is stored once, in its own dtype, and nothing padded is ever stored. A small
+episode table (start slot and length of each stored episode) tells where episodes begin and end;
+training windows are cut from it on the fly, padded and masked when they run past their episode.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import torch as th
+from gymnasium import spaces
+from stable_baselines3.common.buffers import BaseBuffer, ReplayBuffer
+from stable_baselines3.common.vec_env import VecNormalize
+
+from sb3_recurrent_offpolicy.common.history import split_history_columns
+from sb3_recurrent_offpolicy.common.type_aliases import SequenceBatch
+
+#: ``context_length`` value meaning "whole episodes".
+FULL_EPISODE = -1
+
+
+def check_context_length(context_length: int) -> int:
+    """Validate a context length: a positive window length, or ``-1`` for whole episodes."""
+    if not isinstance(context_length, (int, np.integer)) or isinstance(context_length, bool) or (
+        context_length < 1 and context_length != FULL_EPISODE
+    ):
+        raise ValueError(
+            f"context_length={context_length!r} is invalid: use a positive number of steps per training "
+            f"window (the paper used 5, 64 or more), or {FULL_EPISODE} for whole episodes."
+        )
+    return int(context_length)
+
+
+def n_window_starts(lengths: np.ndarray, closed: np.ndarray, context_length: int) -> np.ndarray:
+    """Number of valid window starts of each episode (the reference buffer's rule).
+
+    A finished episode of length ``L`` offers its first ``max(1, L - T + 1)`` steps (one start if
+    ``T`` is the whole episode). The episode still being collected offers only complete windows
+    of ``T`` steps, and no start at all with whole-episode windows.
+    """
+    if context_length == FULL_EPISODE:
+        return closed.astype(np.int64)
+    full_windows = np.maximum(lengths - context_length + 1, 0)
+    return np.where(closed, np.maximum(full_windows, 1), full_windows)
+
+
+class _EpisodeTable:
+    """Per-column FIFO rings of ``(start slot, length)`` of the stored episodes, growing on demand."""
+
+    def __init__(self, n_columns: int, capacity: int = 64) -> None:
+        self.start = np.zeros((n_columns, capacity), dtype=np.int64)  # absolute slot index
+        self.length = np.zeros((n_columns, capacity), dtype=np.int64)  # transitions
+        self.first = np.zeros(n_columns, dtype=np.int64)
+        self.count = np.zeros(n_columns, dtype=np.int64)
+        self.cols = np.arange(n_columns)
+
+    @property
+    def capacity(self) -> int:
+        return self.start.shape[1]
+
+    @property
+    def nbytes(self) -> int:
+        return self.start.nbytes + self.length.nbytes
+
+    def newest(self) -> np.ndarray:
+        """Ring index of each column's newest episode."""
+        return (self.first + self.count - 1) % self.capacity
+
+    def push(self, columns: np.ndarray, starts: np.ndarray) -> None:
+        """Open a new (empty) episode in each of ``columns``."""
+        if len(columns) == 0:
+            return
+        if (self.count[columns] >= self.capacity).any():
+            self._grow()
+        idx = (self.first[columns] + self.count[columns]) % self.capacity
+        self.start[columns, idx] = starts
+        self.length[columns, idx] = 0
+        self.count[columns] += 1
+
+    def live(self, column: int) -> tuple[np.ndarray, np.ndarray]:
+        """Starts and lengths of a column's stored episodes, oldest first."""
+        idx = (self.first[column] + np.arange(self.count[column])) % self.capacity
+        return self.start[column, idx], self.length[column, idx]
+
+    def evict_before(self, limit: np.ndarray) -> None:
+        """Drop the episodes whose first slot is older than ``limit[column]`` (overwritten by the ring).
+
+        A finished episode goes whole, so no window ever reads an overwritten slot; the newest
+        episode (only when it is longer than the ring itself) is cut at the front instead.
+        """
+        stale = (self.count > 0) & (self.start[self.cols, self.first] < limit)
+        for col in np.flatnonzero(stale):
+            while self.count[col] > 1 and self.start[col, self.first[col]] < limit[col]:
+                self.first[col] = (self.first[col] + 1) % self.capacity
+                self.count[col] -= 1
+            oldest = self.first[col]
+            cut = limit[col] - self.start[col, oldest]
+            if cut > 0:
+                self.start[col, oldest] += cut
+                self.length[col, oldest] -= cut
+
+    def _grow(self) -> None:
+        n_columns, capacity = self.start.shape
+        start = np.zeros((n_columns, 2 * capacity), dtype=np.int64)
+        length = np.zeros((n_columns, 2 * capacity), dtype=np.int64)
+        for col in range(n_columns):
+            starts, lengths = self.live(col)
+            start[col, : len(starts)], length[col, : len(lengths)] = starts, lengths
+        self.start, self.length = start, length
+        self.first[:] = 0
+
+
+class SequenceReplayBuffer(ReplayBuffer):
+    """Replay buffer of episodes that samples windows of ``context_length`` steps.
+
+    A subclass of SB3's :class:`ReplayBuffer` built with the same arguments, so SB3 creates it and
+    ``save_replay_buffer`` / ``load_replay_buffer`` work. Storage is allocated on the first
+    ``add``, so a model loaded only to act never allocates it.
+
+    Episode boundaries come from ``done`` in :meth:`add`, and also from a reset in the middle of
+    an episode: when ``obs`` is not the ``next_obs`` of the previous call, the previous episode is
+    kept as truncated (its final observation is already stored) and a new one starts.
+
+    :param buffer_size: maximum number of slots, over all environments (each episode uses one
+        slot more than its transitions)
+    :param observation_space: observation space (a flat ``Box``)
+    :param action_space: action space
+    :param device: torch device of the sampled tensors
+    :param n_envs: number of parallel environments (one column each)
+    :param optimize_memory_usage: accepted for SB3 compatibility; this buffer always stores each
+        observation once
+    :param handle_timeout_termination: treat ``info["TimeLimit.truncated"]`` as a truncation that
+        bootstraps (the default) rather than a termination
+    :param context_length: window length ``T`` of :meth:`sample`, or ``-1`` for whole episodes
+    :param history_columns: the columns a ``HistoryWrapper`` appends to the observations
+        (``""``, ``"r"``, ``"d"`` or ``"rd"``): stripped on storage, rebuilt on sampling
+    """
+
+    def __init__(
+        self,
+        buffer_size: int,
+        observation_space: spaces.Space,
+        action_space: spaces.Space,
+        device: th.device | str = "auto",
+        n_envs: int = 1,
+        optimize_memory_usage: bool = False,
+        handle_timeout_termination: bool = True,
+        context_length: int = 64,
+        history_columns: str = "",
+    ) -> None:
+        # BaseBuffer, not ReplayBuffer.__init__: that one allocates obs and next_obs arrays at once.
+        BaseBuffer.__init__(self, buffer_size, observation_space, action_space, device, n_envs=n_envs)
+        if not (isinstance(observation_space, spaces.Box) and len(observation_space.shape) == 1):
+            raise ValueError(
+                f"SequenceReplayBuffer supports flat Box observation spaces, got {observation_space}: "
+                "flatten the observations (gymnasium.wrappers.FlattenObservation)."
+            )
+        if set(history_columns) - set("rd") or len(set(history_columns)) != len(history_columns):
+            raise ValueError(f"history_columns={history_columns!r} must be '', 'r', 'd' or 'rd'")
+        self.buffer_size = max(buffer_size // n_envs, 2)  # slots per column
+        self.optimize_memory_usage = False  # the SB3 flag's purpose is built in; keep SB3's truncation logic off
+        self.handle_timeout_termination = handle_timeout_termination
+        self.context_length = check_context_length(context_length)
+        self.history_columns = history_columns
+        self.obs_dim = observation_space.shape[0] - len(history_columns)
+        self.obs_dtype = observation_space.dtype
+        self.action_dtype = self._maybe_cast_dtype(action_space.dtype)
+        self._allocated = False
+        self.reset()
+
+    # ----------------------------------------------------------------------------- storage
+    def reset(self) -> None:
+        """Forget every stored episode (storage stays allocated if it was)."""
+        super().reset()
+        self._cols = np.arange(self.n_envs)
+        self._head = np.zeros(self.n_envs, dtype=np.int64)  # absolute index of the next step slot
+        self._open = np.zeros(self.n_envs, dtype=bool)  # column is inside an episode
+        self._episodes = _EpisodeTable(self.n_envs)
+
+    def _allocate(self) -> None:
+        shape = (self.buffer_size, self.n_envs)
+        self.observations = np.zeros((*shape, self.obs_dim), dtype=self.obs_dtype)
+        self.actions = np.zeros((*shape, self.action_dim), dtype=self.action_dtype)
+        self.rewards = np.zeros(shape, dtype=np.float32)
+        self.terminated = np.zeros(shape, dtype=bool)
+        # the done bit d_{t-1} read by the 'd' history input, one byte per slot, only when used
+        self.done_bits = np.zeros(shape if "d" in self.history_columns else (0, self.n_envs), dtype=np.uint8)
+        self._allocated = True
+
+    @property
+    def bytes_per_slot(self) -> int:
+        """Bytes of storage per slot (observation, action, reward, termination flag, done bit)."""
+        per_value = [
+            (self.obs_dim, np.dtype(self.obs_dtype)),
+            (self.action_dim, np.dtype(self.action_dtype)),
+            (1, np.dtype(np.float32)),
+            (1, np.dtype(bool)),
+            (int("d" in self.history_columns), np.dtype(np.uint8)),
+        ]
+        return sum(n * dtype.itemsize for n, dtype in per_value)
+
+    def bytes_per_transition(self) -> float:
+        """Bytes held per stored transition: occupied slots (one extra per episode) plus the episode table."""
+        n_transitions = self.size()
+        if n_transitions == 0:
+            return float("nan")
+        n_episodes = int(self._episodes.count.sum())
+        return (self.bytes_per_slot * (n_transitions + n_episodes) + self._episodes.nbytes) / n_transitions
+
+    def size(self) -> int:
+        """Number of stored transitions, over all environments."""
+        return int(sum(self._episodes.live(col)[1].sum() for col in range(self.n_envs)))
+
+    def add(
+        self,
+        obs: np.ndarray,
+        next_obs: np.ndarray,
+        action: np.ndarray,
+        reward: np.ndarray,
+        done: np.ndarray,
+        infos: list[dict[str, Any]],
+    ) -> None:
+        """Store one transition per environment (``next_obs`` holds the terminal observation on ``done``)."""
+        if not self._allocated:
+            self._allocate()
+        n_extra, size, cols = len(self.history_columns), self.buffer_size, self._cols
+        obs, extra = split_history_columns(np.asarray(obs, dtype=self.obs_dtype).reshape(self.n_envs, -1), n_extra)
+        next_obs, next_extra = split_history_columns(
+            np.asarray(next_obs, dtype=self.obs_dtype).reshape(self.n_envs, -1), n_extra
+        )
+        action = np.asarray(action).reshape(self.n_envs, self.action_dim)
+        reward = np.asarray(reward, dtype=np.float32).reshape(self.n_envs)
+        done = np.asarray(done, dtype=bool).reshape(self.n_envs)
+
+        # Continue the open episode only if obs is the next_obs stored at the previous call;
+        # otherwise (a reset mid-episode) keep that one as truncated and start a new one.
+        continuing = self._open & (self.observations[self._head % size, cols] == obs).all(axis=1)
+        self._head += self._open & ~continuing
+        self._episodes.push(np.flatnonzero(~continuing), self._head[~continuing])
+        if "r" in self.history_columns:
+            self._check_reward_column(extra[:, self.history_columns.index("r")], continuing)
+
+        slot, next_slot = self._head % size, (self._head + 1) % size
+        self.observations[slot, cols] = obs
+        self.observations[next_slot, cols] = next_obs  # the final observation if this step ends the episode
+        self.actions[slot, cols] = action
+        self.rewards[slot, cols] = reward
+        self.terminated[slot, cols] = done & ~self._timeouts(infos, done)
+        if "d" in self.history_columns:
+            d_col = self.history_columns.index("d")
+            self.done_bits[slot, cols] = extra[:, d_col]
+            self.done_bits[next_slot, cols] = next_extra[:, d_col]
+        self._episodes.length[cols, self._episodes.newest()] += 1
+
+        self._head += 1 + done  # a finished episode keeps its final-observation slot
+        self._open = ~done
+        self.full = self.full or bool((self._head >= size).any())
+        self.pos = int(self._head[0] % size)
+        # the write at next_slot (absolute index head - done) overwrote everything older than this
+        self._episodes.evict_before(self._head + 1 - done - size)
+
+    def _timeouts(self, infos: list[dict[str, Any]], done: np.ndarray) -> np.ndarray:
+        if not self.handle_timeout_termination:
+            return np.zeros(self.n_envs, dtype=bool)
+        return np.array([bool(info.get("TimeLimit.truncated", False)) for info in infos], dtype=bool) & done
+
+    def _check_reward_column(self, reward_column: np.ndarray, continuing: np.ndarray) -> None:
+        """The appended r_{t-1} must be the reward stored for t-1 (0 at an episode start)."""
+        previous = np.where(continuing, self.rewards[(self._head - 1) % self.buffer_size, self._cols], 0.0)
+        if not np.allclose(reward_column, previous, rtol=1e-5, atol=1e-6):
+            raise ValueError(
+                "The previous reward appended to the observation by HistoryWrapper "
+                f"({reward_column}) differs from the reward stored for the previous step ({previous}): "
+                "put HistoryWrapper outside every wrapper that changes rewards, so the agent reads the "
+                "reward it is trained on."
+            )
+
+    # ----------------------------------------------------------------------------- sampling
+    def _window_starts(self, context_length: int) -> tuple[np.ndarray, ...]:
+        """Every stored episode as (start slot, length, column, number of valid window starts)."""
+        starts, lengths, columns, closed = [], [], [], []
+        for col in range(self.n_envs):
+            col_starts, col_lengths = self._episodes.live(col)
+            is_closed = np.ones(len(col_starts), dtype=bool)
+            if len(is_closed) and self._open[col]:
+                is_closed[-1] = False
+            starts.append(col_starts)
+            lengths.append(col_lengths)
+            columns.append(np.full(len(col_starts), col))
+            closed.append(is_closed)
+        lengths_ = np.concatenate(lengths)
+        return (
+            np.concatenate(starts),
+            lengths_,
+            np.concatenate(columns),
+            n_window_starts(lengths_, np.concatenate(closed), context_length),
+        )
+
+    def sample(
+        self, batch_size: int, env: VecNormalize | None = None, context_length: int | None = None
+    ) -> SequenceBatch:  # type: ignore[override]
+        """Sample ``batch_size`` windows uniformly over the valid window starts of all environments.
+
+        :param batch_size: number of windows
+        :param env: VecNormalize to normalise observations and rewards with, as SB3 does
+        :param context_length: window length (default: the buffer's), ``-1`` for whole episodes
+        """
+        context_length = self.context_length if context_length is None else check_context_length(context_length)
+        starts, lengths, columns, n_starts = self._window_starts(context_length)
+        total = int(n_starts.sum())
+        if total == 0:
+            raise RuntimeError(
+                f"No complete training window yet: the buffer holds {self.size()} transitions, but a window "
+                f"needs context_length={context_length} steps of one episode or a finished episode. Collect "
+                "more steps before training (raise learning_starts) or shorten context_length."
+            )
+        draws = np.random.randint(total, size=batch_size)
+        ends = np.cumsum(n_starts)
+        episode = np.searchsorted(ends, draws, side="right")
+        offset = draws - (ends[episode] - n_starts[episode])
+        return self._get_windows(starts[episode] + offset, columns[episode], lengths[episode] - offset, offset == 0, context_length, env)
+
+    def _get_windows(
+        self,
+        start: np.ndarray,
+        column: np.ndarray,
+        remaining: np.ndarray,
+        at_episode_start: np.ndarray,
+        context_length: int,
+        env: VecNormalize | None,
+    ) -> SequenceBatch:
+        """Gather windows beginning at absolute slot ``start`` with ``remaining`` steps left in their episode."""
+        steps = int(remaining.max()) if context_length == FULL_EPISODE else context_length
+        index = start[:, None] + np.arange(steps + 1)  # o_0 .. o_T
+        slots, prev_slots, col = index % self.buffer_size, (index - 1) % self.buffer_size, column[:, None]
+
+        observations = self.observations[slots, col]
+        prev_actions = self.actions[prev_slots, col]
+        prev_rewards = self.rewards[prev_slots, col]
+        prev_actions[at_episode_start, 0] = 0.0  # nothing came before an episode's first step
+        prev_rewards[at_episode_start, 0] = 0.0
+        rewards = prev_rewards[:, 1:].copy()
+        terminated = self.terminated[slots[:, :-1], col]
+        mask = np.arange(steps)[None, :] < np.minimum(remaining, steps)[:, None]
+
+        history = {"r": prev_rewards, "d": self.done_bits[slots, col] if "d" in self.history_columns else None}
+        if self.history_columns:
+            observations = np.concatenate(
+                [observations] + [history[c][..., None].astype(observations.dtype) for c in self.history_columns],
+                axis=-1,
+            )
+        observations = self._normalize_obs(observations, env)
+        rewards = self._normalize_reward(rewards, env)
+
+        prev_actions_t = th.as_tensor(prev_actions, dtype=th.float32, device=self.device)
+        return SequenceBatch(
+            observations=th.as_tensor(observations, dtype=th.float32, device=self.device),
+            prev_actions=prev_actions_t,
+            actions=prev_actions_t[:, 1:],
+            rewards=th.as_tensor(rewards, dtype=th.float32, device=self.device),
+            terminated=th.as_tensor(terminated, dtype=th.float32, device=self.device),
+            mask=th.as_tensor(mask, dtype=th.float32, device=self.device),
+        )
+
+    def _get_samples(self, batch_inds: np.ndarray, env: VecNormalize | None = None) -> SequenceBatch:  # type: ignore[override]
+        raise NotImplementedError("SequenceReplayBuffer samples windows of episodes: call sample()")

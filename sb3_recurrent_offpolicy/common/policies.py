@@ -1,0 +1,239 @@
+"""Base policy of the recurrent off-policy algorithms: networks, optimisers and stateful ``predict``."""
+
+from __future__ import annotations
+
+import copy
+from typing import Any
+
+import numpy as np
+import torch as th
+from gymnasium import spaces
+from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
+from torch import nn
+
+from sb3_recurrent_offpolicy.common.history import DEFAULT_HISTORY_INPUTS, HistoryInputs
+from sb3_recurrent_offpolicy.common.recurrent import HistoryEncoder, RecurrentCritic, RecurrentNetwork, check_rnn_type
+from sb3_recurrent_offpolicy.common.type_aliases import PolicyState, RNNHidden
+
+
+def check_spaces(algorithm: str, observation_space: spaces.Space, action_space: spaces.Space, history: HistoryInputs) -> None:
+    """Raise a clear error for spaces the recurrent off-policy networks do not support."""
+    if not isinstance(action_space, spaces.Box):
+        hint = " For discrete actions use RecurrentSACD (SAC-Discrete)." if isinstance(action_space, spaces.Discrete) else ""
+        raise ValueError(f"{algorithm} needs a continuous Box action space, got {action_space}.{hint}")
+    if not (isinstance(observation_space, spaces.Box) and len(observation_space.shape) == 1):
+        raise ValueError(
+            f"{algorithm} supports flat Box observation spaces for now, got {observation_space}: flatten "
+            "the observations first (gymnasium.wrappers.FlattenObservation)."
+        )
+    if observation_space.shape[0] <= len(history.env_columns):
+        raise ValueError(
+            f"Observation space {observation_space} is too small for history_inputs={history.spec!r}, which "
+            f"expects {len(history.env_columns)} appended column(s) after the observation."
+        )
+
+
+def reset_state(hidden: RNNHidden, prev_action: th.Tensor, episode_start: th.Tensor) -> tuple[RNNHidden, th.Tensor]:
+    """Zero the RNN state and previous action of the environments whose episode starts (new tensors)."""
+    keep = 1.0 - episode_start.float()
+    if isinstance(hidden, tuple):
+        hidden = tuple(h * keep[None, :, None] for h in hidden)
+    else:
+        hidden = hidden * keep[None, :, None]
+    return hidden, prev_action * keep[:, None]
+
+
+class RecurrentOffPolicyPolicy(BasePolicy):
+    """Actor, critic and their targets, with separate (default) or shared history encoders.
+
+    ``predict(observation, state, episode_start, deterministic)`` works like sb3-contrib's
+    RecurrentPPO: ``state`` is ``None`` (zero state) or what the previous call returned, it is
+    never modified, and it is reset for environments whose ``episode_start`` is True.
+
+    :param observation_space: flat Box observation space (with the columns of a ``HistoryWrapper``
+        appended when ``history_inputs`` has ``r`` or ``d``)
+    :param action_space: Box action space
+    :param lr_schedule: learning rate schedule
+    :param net_arch: hidden sizes of the MLP heads, a list for both or ``dict(pi=[...], qf=[...])``
+    :param rnn_type: ``"lstm"`` or ``"gru"`` (default: the class's ``default_rnn_type``)
+    :param history_inputs: what the encoders read: ``"o"``, ``"oa"``, ``"or"``, ``"oar"``, ``"oard"``...
+    :param rnn_hidden_size: hidden size of each RNN
+    :param obs_embed_dim: observation embedding size
+    :param action_embed_dim: previous-action embedding size
+    :param reward_embed_dim: previous-reward (and done bit) embedding size
+    :param shared_encoder: one encoder for actor and critic, trained by both losses. This is the
+        paper's ablation, shown there to be unstable (large RNN gradients): keep it False unless
+        you study it.
+    :param n_critics: number of Q heads (the minimum is used)
+    :param optimizer_class: optimiser class
+    :param optimizer_kwargs: optimiser keyword arguments, except the learning rate
+    """
+
+    actor: RecurrentNetwork
+    critic: RecurrentCritic
+    critic_target: RecurrentCritic
+    has_actor_target = False
+    #: RNN type when ``rnn_type`` is not given (the ``MlpGruPolicy`` aliases set ``"gru"``)
+    default_rnn_type = "lstm"
+
+    def __init__(
+        self,
+        observation_space: spaces.Space,
+        action_space: spaces.Space,
+        lr_schedule: Schedule,
+        net_arch: list[int] | dict[str, list[int]] | None = None,
+        rnn_type: str | None = None,
+        history_inputs: str = DEFAULT_HISTORY_INPUTS,
+        rnn_hidden_size: int = 128,
+        obs_embed_dim: int = 32,
+        action_embed_dim: int = 16,
+        reward_embed_dim: int = 16,
+        shared_encoder: bool = False,
+        n_critics: int = 2,
+        optimizer_class: type[th.optim.Optimizer] = th.optim.Adam,
+        optimizer_kwargs: dict[str, Any] | None = None,
+    ) -> None:
+        super().__init__(
+            observation_space,
+            action_space,
+            optimizer_class=optimizer_class,
+            optimizer_kwargs=optimizer_kwargs,
+            squash_output=True,
+            normalize_images=False,
+        )
+        self.history = HistoryInputs.parse(history_inputs)
+        check_spaces(type(self).__name__, observation_space, action_space, self.history)
+        if net_arch is None:
+            net_arch = [256, 256]
+        self.net_arch = net_arch
+        self.pi_arch, self.qf_arch = (net_arch["pi"], net_arch["qf"]) if isinstance(net_arch, dict) else (net_arch, net_arch)
+        self.rnn_type = check_rnn_type(rnn_type or self.default_rnn_type)
+        self.rnn_hidden_size = rnn_hidden_size
+        self.embed_dims = dict(obs_embed_dim=obs_embed_dim, action_embed_dim=action_embed_dim, reward_embed_dim=reward_embed_dim)
+        self.shared_encoder = shared_encoder
+        self.n_critics = n_critics
+        self.obs_dim = observation_space.shape[0] - len(self.history.env_columns)
+        self.action_dim = int(np.prod(action_space.shape))
+        self._build(lr_schedule)
+
+    # ------------------------------------------------------------------------------ building
+    def make_encoder(self) -> HistoryEncoder:
+        return HistoryEncoder(self.obs_dim, self.action_dim, self.history, self.rnn_type, self.rnn_hidden_size, **self.embed_dims)
+
+    def make_actor(self, encoder: HistoryEncoder) -> RecurrentNetwork:
+        raise NotImplementedError
+
+    def _build(self, lr_schedule: Schedule) -> None:
+        actor_encoder = self.make_encoder()
+        critic_encoder = actor_encoder if self.shared_encoder else self.make_encoder()
+        self.actor = self.make_actor(actor_encoder)
+        self.critic = RecurrentCritic(critic_encoder, self.obs_dim, self.action_dim, self.qf_arch, self.n_critics)
+        # one deepcopy keeps a shared encoder shared between the targets too
+        targets = copy.deepcopy(nn.ModuleList([self.actor, self.critic]))
+        if self.has_actor_target:
+            self.actor_target = targets[0]
+            self.actor_target.requires_grad_(False)
+        self.critic_target = targets[1]
+        self.critic_target.requires_grad_(False)
+        self.actor.optimizer = self.optimizer_class(self.actor.parameters(), lr=lr_schedule(1), **self.optimizer_kwargs)  # type: ignore[call-arg]
+        self.critic.optimizer = self.optimizer_class(self.critic.parameters(), lr=lr_schedule(1), **self.optimizer_kwargs)  # type: ignore[call-arg]
+
+    def _get_constructor_parameters(self) -> dict[str, Any]:
+        data = super()._get_constructor_parameters()
+        data.update(
+            net_arch=self.net_arch,
+            rnn_type=self.rnn_type,
+            history_inputs=self.history.spec,
+            rnn_hidden_size=self.rnn_hidden_size,
+            shared_encoder=self.shared_encoder,
+            n_critics=self.n_critics,
+            optimizer_class=self.optimizer_class,
+            optimizer_kwargs=self.optimizer_kwargs,
+            **self.embed_dims,
+        )
+        return data
+
+    def set_training_mode(self, mode: bool) -> None:
+        self.actor.train(mode)
+        self.critic.train(mode)
+        self.training = mode
+
+    # ------------------------------------------------------------------------------ acting
+    def initial_state(self, n_envs: int) -> tuple[RNNHidden, th.Tensor]:
+        """Zero RNN state and previous action for ``n_envs`` environments."""
+        zeros = th.zeros(1, n_envs, self.rnn_hidden_size, device=self.device)
+        hidden: RNNHidden = (zeros, zeros.clone()) if self.rnn_type == "lstm" else zeros
+        return hidden, th.zeros(n_envs, self.action_dim, device=self.device)
+
+    def _state_from_numpy(self, state: PolicyState, n_envs: int) -> tuple[RNNHidden, th.Tensor]:
+        n_arrays = 3 if self.rnn_type == "lstm" else 2
+        expected = [(1, n_envs, self.rnn_hidden_size)] * (n_arrays - 1) + [(n_envs, self.action_dim)]
+        if not isinstance(state, (tuple, list)) or [np.shape(s) for s in state] != expected:
+            got = [np.shape(s) for s in state] if isinstance(state, (tuple, list)) else type(state).__name__
+            raise ValueError(
+                f"Invalid recurrent state: expected arrays of shapes {expected} ({self.rnn_type.upper()} state, "
+                f"then the previous action), got {got}. Pass state=None at an episode start and then the state "
+                "returned by the previous predict() call."
+            )
+        tensors = [th.as_tensor(np.asarray(s), dtype=th.float32, device=self.device) for s in state]
+        hidden: RNNHidden = (tensors[0], tensors[1]) if self.rnn_type == "lstm" else tensors[0]
+        return hidden, tensors[-1]
+
+    def _check_observation(self, observation: np.ndarray) -> None:
+        expected = self.observation_space.shape[0]
+        if isinstance(observation, dict) or np.shape(observation)[-1:] != (expected,):
+            columns = self.history.env_columns
+            fix = (
+                f" This policy reads history_inputs={self.history.spec!r}: the {len(columns)} last observation "
+                "entries must be the previous reward/done bit appended by HistoryWrapper. Wrap the environment "
+                "with model.wrap_history(env) (or HistoryWrapper(env, history_inputs=...))."
+                if columns
+                else ""
+            )
+            raise ValueError(f"Unexpected observation shape {np.shape(observation)}: expected (..., {expected}).{fix}")
+
+    def step(
+        self, obs: PyTorchObs, hidden: RNNHidden, prev_action: th.Tensor, deterministic: bool
+    ) -> tuple[th.Tensor, RNNHidden]:
+        """One acting step for a batch of environments: O(1) work, one RNN step."""
+        memory, hidden = self.actor.encoder(obs[:, None], prev_action[:, None], hidden)
+        return self.actor.act(memory[:, 0], obs, deterministic=deterministic), hidden
+
+    def predict(  # type: ignore[override]
+        self,
+        observation: np.ndarray,
+        state: PolicyState | None = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = False,
+    ) -> tuple[np.ndarray, PolicyState]:
+        """Action(s) and the next recurrent state for observation(s).
+
+        :param observation: one observation or a batch ``(n_envs, obs_dim)``
+        :param state: ``None`` (zero state) or the state returned by the previous call
+        :param episode_start: booleans ``(n_envs,)``: True where an episode starts (the state is reset there)
+        :param deterministic: deterministic actions (the mean for SAC; TD3 is always deterministic)
+        :return: the actions, in the action space's bounds, and the next state
+        """
+        self.set_training_mode(False)
+        self._check_observation(observation)
+        obs_tensor, vectorized = self.obs_to_tensor(observation)
+        n_envs = obs_tensor.shape[0]
+        hidden, prev_action = self.initial_state(n_envs) if state is None else self._state_from_numpy(state, n_envs)
+        if episode_start is not None:
+            starts = th.as_tensor(np.asarray(episode_start, dtype=np.float32).reshape(n_envs), device=self.device)
+            hidden, prev_action = reset_state(hidden, prev_action, starts)
+        with th.no_grad():
+            actions, hidden = self.step(obs_tensor.float(), hidden, prev_action, deterministic)
+        scaled = actions.cpu().numpy()
+        hidden_arrays = tuple(h.cpu().numpy() for h in (hidden if isinstance(hidden, tuple) else (hidden,)))
+        unscaled = self.unscale_action(scaled).reshape((-1, *self.action_space.shape))
+        return (unscaled if vectorized else unscaled[0]), (*hidden_arrays, scaled)
+
+    def _predict(self, observation: PyTorchObs, deterministic: bool = False) -> th.Tensor:
+        """Stateless action from a zero state (SB3's interface; use ``predict`` with ``state`` to act)."""
+        hidden, prev_action = self.initial_state(observation.shape[0])
+        return self.step(observation.float(), hidden, prev_action, deterministic)[0]
+
+    def forward(self, observation: PyTorchObs, deterministic: bool = False) -> th.Tensor:
+        return self._predict(observation, deterministic=deterministic)

@@ -1,0 +1,172 @@
+"""Recurrent actor and critic networks of the paper's separate-encoder architecture.
+
+Each network owns a :class:`HistoryEncoder` (embedders for the observation, previous action and
+previous reward/done bit, then a one-layer LSTM or GRU), re-embeds the current observation (and,
+in the critic, the current action) as a shortcut, and feeds both to MLP heads. In training every
+network runs its RNN once over a whole window; in acting it runs one step at a time from the state
+it is given.
+"""
+
+from __future__ import annotations
+
+import math
+
+import torch as th
+import torch.nn.functional as F
+from torch import nn
+
+from sb3_recurrent_offpolicy.common.history import HistoryInputs, split_history_columns
+from sb3_recurrent_offpolicy.common.type_aliases import RNNHidden
+
+RNN_TYPES = {"lstm": nn.LSTM, "gru": nn.GRU}
+LOG_STD_MIN, LOG_STD_MAX = -20.0, 2.0
+
+
+def check_rnn_type(rnn_type: str) -> str:
+    """Validate the RNN type name."""
+    if rnn_type not in RNN_TYPES:
+        raise ValueError(f"rnn_type={rnn_type!r} is not supported: use one of {sorted(RNN_TYPES)}")
+    return rnn_type
+
+
+def mlp(input_dim: int, net_arch: list[int], output_dim: int) -> nn.Sequential:
+    """Linear+ReLU layers of sizes ``net_arch``, then a linear output layer."""
+    layers: list[nn.Module] = []
+    for size in net_arch:
+        layers += [nn.Linear(input_dim, size), nn.ReLU()]
+        input_dim = size
+    layers.append(nn.Linear(input_dim, output_dim))
+    return nn.Sequential(*layers)
+
+
+class HistoryEncoder(nn.Module):
+    """Embed ``(o_t, a_{t-1}, [r_{t-1}, d_{t-1}])`` and run one RNN layer over the sequence.
+
+    :param obs_dim: observation size without the appended history columns
+    :param action_dim: action size
+    :param history: which history inputs to read
+    :param rnn_type: ``"lstm"`` or ``"gru"``
+    :param hidden_size: RNN hidden size
+    :param obs_embed_dim: observation embedding size
+    :param action_embed_dim: previous-action embedding size (used with ``a``)
+    :param reward_embed_dim: previous-reward/done-bit embedding size (used with ``r`` or ``d``)
+    """
+
+    def __init__(
+        self,
+        obs_dim: int,
+        action_dim: int,
+        history: HistoryInputs,
+        rnn_type: str = "lstm",
+        hidden_size: int = 128,
+        obs_embed_dim: int = 32,
+        action_embed_dim: int = 16,
+        reward_embed_dim: int = 16,
+    ) -> None:
+        super().__init__()
+        self.n_columns = len(history.env_columns)
+        self.rnn_type = check_rnn_type(rnn_type)
+        self.hidden_size = hidden_size
+        self.obs_embed = nn.Linear(obs_dim, obs_embed_dim)
+        self.action_embed = nn.Linear(action_dim, action_embed_dim) if history.action else None
+        self.reward_embed = nn.Linear(self.n_columns, reward_embed_dim) if self.n_columns else None
+        input_size = obs_embed_dim + (action_embed_dim if history.action else 0) + (reward_embed_dim if self.n_columns else 0)
+        self.rnn = RNN_TYPES[rnn_type](input_size, hidden_size, batch_first=True)
+        for name, param in self.rnn.named_parameters():
+            if name.startswith("weight"):
+                nn.init.orthogonal_(param)
+            else:
+                nn.init.zeros_(param)
+
+    def forward(
+        self, observations: th.Tensor, prev_actions: th.Tensor, hidden: RNNHidden | None = None
+    ) -> tuple[th.Tensor, RNNHidden]:
+        """RNN outputs ``(B, T, hidden)`` and the final hidden state, from a zero state if ``hidden`` is None."""
+        obs, columns = split_history_columns(observations, self.n_columns)
+        embeddings = [F.relu(self.obs_embed(obs))]
+        if self.action_embed is not None:
+            embeddings.append(F.relu(self.action_embed(prev_actions)))
+        if self.reward_embed is not None:
+            embeddings.append(F.relu(self.reward_embed(columns)))
+        return self.rnn(th.cat(embeddings, dim=-1), hidden)
+
+
+class RecurrentNetwork(nn.Module):
+    """Base of the actors and critics: an encoder plus the current-input shortcut embedding."""
+
+    def __init__(self, encoder: HistoryEncoder, shortcut_in: int, shortcut_dim: int) -> None:
+        super().__init__()
+        self.encoder = encoder
+        self.shortcut = nn.Linear(shortcut_in, shortcut_dim)
+
+    def memory(self, observations: th.Tensor, prev_actions: th.Tensor) -> th.Tensor:
+        """RNN outputs ``h_0 .. h_{T-1}`` over a whole window, from a zero state."""
+        return self.encoder(observations, prev_actions)[0]
+
+    def head_input(self, memory: th.Tensor, *current: th.Tensor) -> th.Tensor:
+        """``[h_t, relu(W [o_t, (a_t)])]``: the RNN output joined by the shortcut of the current inputs."""
+        current = (split_history_columns(current[0], self.encoder.n_columns)[0], *current[1:])
+        return th.cat([memory, F.relu(self.shortcut(th.cat(current, dim=-1)))], dim=-1)
+
+    def head_parameters(self) -> list[nn.Parameter]:
+        """Parameters outside the encoder (frozen while another loss differentiates through the heads)."""
+        encoder = {id(p) for p in self.encoder.parameters()}
+        return [p for p in self.parameters() if id(p) not in encoder]
+
+
+class RecurrentCritic(RecurrentNetwork):
+    """``n_critics`` Q heads on one encoder: ``Q_i(h_t, a_t)``."""
+
+    def __init__(self, encoder: HistoryEncoder, obs_dim: int, action_dim: int, net_arch: list[int], n_critics: int = 2, shortcut_dim: int = 64) -> None:
+        super().__init__(encoder, obs_dim + action_dim, shortcut_dim)
+        self.q_heads = nn.ModuleList(mlp(encoder.hidden_size + shortcut_dim, net_arch, 1) for _ in range(n_critics))
+
+    def q_values(self, memory: th.Tensor, observations: th.Tensor, actions: th.Tensor) -> list[th.Tensor]:
+        """Every head's ``Q(h_t, a_t)``, each ``(B, T)``."""
+        x = self.head_input(memory, observations, actions)
+        return [head(x).squeeze(-1) for head in self.q_heads]
+
+    def q1(self, memory: th.Tensor, observations: th.Tensor, actions: th.Tensor) -> th.Tensor:
+        """The first head only (TD3's actor loss)."""
+        return self.q_heads[0](self.head_input(memory, observations, actions)).squeeze(-1)
+
+
+class DeterministicActor(RecurrentNetwork):
+    """TD3 actor: ``a_t = tanh(MLP(h_t, o_t))``."""
+
+    def __init__(self, encoder: HistoryEncoder, obs_dim: int, action_dim: int, net_arch: list[int], shortcut_dim: int = 32) -> None:
+        super().__init__(encoder, obs_dim, shortcut_dim)
+        self.head = mlp(encoder.hidden_size + shortcut_dim, net_arch, action_dim)
+
+    def act(self, memory: th.Tensor, observations: th.Tensor, deterministic: bool = True) -> th.Tensor:
+        """Actions in [-1, 1] from RNN outputs and current observations."""
+        return th.tanh(self.head(self.head_input(memory, observations)))
+
+    def forward(self, observations: th.Tensor, prev_actions: th.Tensor) -> th.Tensor:
+        return self.act(self.memory(observations, prev_actions), observations)
+
+
+class SquashedGaussianActor(RecurrentNetwork):
+    """SAC actor: ``a_t = tanh(u)``, ``u ~ N(mu(h_t, o_t), sigma(h_t, o_t))``, with its log-probability."""
+
+    def __init__(self, encoder: HistoryEncoder, obs_dim: int, action_dim: int, net_arch: list[int], shortcut_dim: int = 32) -> None:
+        super().__init__(encoder, obs_dim, shortcut_dim)
+        self.latent = mlp(encoder.hidden_size + shortcut_dim, net_arch[:-1], net_arch[-1]) if net_arch else nn.Identity()
+        latent_dim = net_arch[-1] if net_arch else encoder.hidden_size + shortcut_dim
+        self.mu = nn.Linear(latent_dim, action_dim)
+        self.log_std = nn.Linear(latent_dim, action_dim)
+
+    def act_with_log_prob(self, memory: th.Tensor, observations: th.Tensor, deterministic: bool = False) -> tuple[th.Tensor, th.Tensor]:
+        """Reparameterised actions in [-1, 1] and ``log pi(a_t | h_t)`` of shape ``(B, T)``."""
+        latent = F.relu(self.latent(self.head_input(memory, observations)))
+        mean, log_std = self.mu(latent), self.log_std(latent).clamp(LOG_STD_MIN, LOG_STD_MAX)
+        noise = th.zeros_like(mean) if deterministic else th.randn_like(mean)
+        pre_tanh = mean + log_std.exp() * noise
+        # log N(u; mu, sigma) - log |d tanh(u)/du|, with log(1 - tanh(u)^2) = 2 (log 2 - u - softplus(-2u))
+        gaussian = -0.5 * noise.pow(2) - log_std - 0.5 * math.log(2 * math.pi)
+        squash = 2.0 * (math.log(2.0) - pre_tanh - F.softplus(-2.0 * pre_tanh))
+        return th.tanh(pre_tanh), (gaussian - squash).sum(dim=-1)
+
+    def act(self, memory: th.Tensor, observations: th.Tensor, deterministic: bool = False) -> th.Tensor:
+        """Actions in [-1, 1]: the mean's tanh if deterministic, else a sample."""
+        return self.act_with_log_prob(memory, observations, deterministic)[0]

@@ -1,0 +1,36 @@
+"""Shared types of the recurrent off-policy algorithms."""
+
+from typing import NamedTuple, Union
+
+import numpy as np
+import torch as th
+
+#: Hidden state of one RNN: ``h`` for a GRU, ``(h, c)`` for an LSTM, each ``(1, batch, hidden)``.
+RNNHidden = Union[th.Tensor, tuple[th.Tensor, th.Tensor]]
+
+#: What ``predict`` takes and returns as ``state``: the RNN arrays (``(h,)`` or ``(h, c)``, each
+#: ``(1, n_envs, hidden)``) followed by the previous action ``(n_envs, action_dim)``.
+PolicyState = tuple[np.ndarray, ...]
+
+
+class SequenceBatch(NamedTuple):
+    """A batch of training windows of ``T`` transitions (``T + 1`` observations).
+
+    Alignment (REFERENCE section 1): the RNN input at window position ``j`` is
+    ``(o_j, a_{j-1}, r_{j-1}, d_{j-1})``; ``prev_actions[:, j]`` is ``a_{j-1}``, zero at an episode's
+    first step, and ``prev_actions[:, 1:]`` equals ``actions``. The previous reward and done bit,
+    when the history inputs use them, are the trailing columns of ``observations``.
+    """
+
+    #: ``(B, T + 1, obs_dim)``: o_0 .. o_T, already normalised if a VecNormalize is given
+    observations: th.Tensor
+    #: ``(B, T + 1, action_dim)``: a_{-1} .. a_{T-1}
+    prev_actions: th.Tensor
+    #: ``(B, T, action_dim)``: a_0 .. a_{T-1} (a view of ``prev_actions[:, 1:]``)
+    actions: th.Tensor
+    #: ``(B, T)``: r_0 .. r_{T-1}
+    rewards: th.Tensor
+    #: ``(B, T)``: 1.0 where the transition ended in a true termination (a time limit is not one)
+    terminated: th.Tensor
+    #: ``(B, T)``: 1.0 for transitions of the window's episode, 0.0 for padding
+    mask: th.Tensor

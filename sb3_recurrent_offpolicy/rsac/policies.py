@@ -1,0 +1,23 @@
+"""Policies of RecurrentSAC: a squashed-Gaussian recurrent actor, twin recurrent critics and their targets."""
+
+from sb3_recurrent_offpolicy.common.policies import RecurrentOffPolicyPolicy
+from sb3_recurrent_offpolicy.common.recurrent import HistoryEncoder, SquashedGaussianActor
+
+
+class RecurrentSACPolicy(RecurrentOffPolicyPolicy):
+    """SAC policy with recurrent actor and critic (see :class:`RecurrentOffPolicyPolicy` for the parameters)."""
+
+    actor: SquashedGaussianActor
+
+    def make_actor(self, encoder: HistoryEncoder) -> SquashedGaussianActor:
+        return SquashedGaussianActor(encoder, self.obs_dim, self.action_dim, self.pi_arch)
+
+
+#: LSTM encoders (the default).
+MlpLstmPolicy = RecurrentSACPolicy
+
+
+class MlpGruPolicy(RecurrentSACPolicy):
+    """:class:`RecurrentSACPolicy` with GRU encoders."""
+
+    default_rnn_type = "gru"

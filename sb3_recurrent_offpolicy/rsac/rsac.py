@@ -1,0 +1,221 @@
+"""Recurrent SAC: Soft Actor-Critic with recurrent actor and critic, trained on windows of episodes."""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar, TypeVar
+
+import numpy as np
+import torch as th
+from stable_baselines3.common.buffers import ReplayBuffer
+from stable_baselines3.common.noise import ActionNoise
+from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
+
+from sb3_recurrent_offpolicy.common.off_policy_algorithm import RecurrentOffPolicyAlgorithm
+from sb3_recurrent_offpolicy.common.utils import frozen, masked_mean, optimizer_step, polyak_update
+from sb3_recurrent_offpolicy.rsac.policies import MlpGruPolicy, MlpLstmPolicy, RecurrentSACPolicy
+
+SelfRecurrentSAC = TypeVar("SelfRecurrentSAC", bound="RecurrentSAC")
+
+
+class RecurrentSAC(RecurrentOffPolicyAlgorithm):
+    """Recurrent Soft Actor-Critic (Ni et al. 2022) with automatic or fixed entropy coefficient.
+
+    Each update samples ``batch_size`` windows of ``context_length`` steps; the actor runs its RNN
+    once over the ``T + 1`` observations, which gives both the actions of the actor loss and the
+    next actions of the target.
+
+    :param policy: ``"MlpLstmPolicy"``, ``"MlpGruPolicy"`` or a policy class
+    :param env: the environment (a gymnasium env, an env id or a VecEnv)
+    :param learning_rate: learning rate of all optimisers (a number or a schedule)
+    :param buffer_size: replay buffer size in slots (transitions plus one per episode)
+    :param learning_starts: random-action steps before learning starts
+    :param batch_size: number of windows per update
+    :param tau: Polyak coefficient of the target critic
+    :param gamma: discount factor
+    :param train_freq: update the model every ``train_freq`` steps (or ``(n, "episode")``)
+    :param gradient_steps: gradient steps per rollout (-1: as many as environment steps)
+    :param action_noise: optional extra exploration noise (SAC explores by sampling)
+    :param replay_buffer_class: a :class:`SequenceReplayBuffer` subclass (default: that class)
+    :param replay_buffer_kwargs: extra keyword arguments of the replay buffer
+    :param context_length: training window length, or ``-1`` for whole episodes
+    :param ent_coef: entropy coefficient: a number, ``"auto"`` (learned, starting at 1, as in the
+        paper) or ``"auto_0.1"`` (learned, starting at 0.1)
+    :param target_entropy: target entropy of the learned coefficient (``"auto"``: ``-dim(A)``)
+    :param target_update_interval: target critic update every this many gradient steps
+    :param max_grad_norm: gradient norm clipping of each network (``None``: none, as in the paper)
+    :param stats_window_size: episodes averaged in the rollout logs
+    :param tensorboard_log: tensorboard log folder
+    :param policy_kwargs: policy keyword arguments (``rnn_type``, ``history_inputs``, ``net_arch``,
+        ``rnn_hidden_size``, ...; see :class:`RecurrentOffPolicyPolicy`)
+    :param verbose: 0 silent, 1 info, 2 debug
+    :param seed: random seed
+    :param device: torch device
+    :param _init_setup_model: build the networks at construction (False when loading)
+    """
+
+    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {"MlpLstmPolicy": MlpLstmPolicy, "MlpGruPolicy": MlpGruPolicy}
+    policy: RecurrentSACPolicy
+
+    def __init__(
+        self,
+        policy: str | type[RecurrentSACPolicy],
+        env: GymEnv | str | None,
+        learning_rate: float | Schedule = 3e-4,
+        buffer_size: int = 1_000_000,
+        learning_starts: int = 1000,
+        batch_size: int = 64,
+        tau: float = 0.005,
+        gamma: float = 0.99,
+        train_freq: int | tuple[int, str] = 1,
+        gradient_steps: int = 1,
+        action_noise: ActionNoise | None = None,
+        replay_buffer_class: type[ReplayBuffer] | None = None,
+        replay_buffer_kwargs: dict[str, Any] | None = None,
+        context_length: int = 64,
+        ent_coef: str | float = "auto",
+        target_entropy: str | float = "auto",
+        target_update_interval: int = 1,
+        max_grad_norm: float | None = None,
+        stats_window_size: int = 100,
+        tensorboard_log: str | None = None,
+        policy_kwargs: dict[str, Any] | None = None,
+        verbose: int = 0,
+        seed: int | None = None,
+        device: th.device | str = "auto",
+        _init_setup_model: bool = True,
+    ) -> None:
+        super().__init__(
+            policy,
+            env,
+            learning_rate,
+            buffer_size,
+            learning_starts,
+            batch_size,
+            tau,
+            gamma,
+            train_freq,
+            gradient_steps,
+            action_noise,
+            replay_buffer_class,
+            replay_buffer_kwargs,
+            context_length,
+            max_grad_norm,
+            policy_kwargs,
+            stats_window_size,
+            tensorboard_log,
+            verbose,
+            device,
+            seed,
+            _init_setup_model,
+        )
+        self.ent_coef = ent_coef
+        self.target_entropy = target_entropy
+        self.target_update_interval = target_update_interval
+        self.ent_coef_optimizer: th.optim.Adam | None = None
+        if _init_setup_model:
+            self._setup_model()
+
+    def _setup_model(self) -> None:
+        super()._setup_model()
+        if self.target_entropy == "auto":
+            self.target_entropy = float(-np.prod(self.action_space.shape).astype(np.float32))  # type: ignore[arg-type]
+        else:
+            self.target_entropy = float(self.target_entropy)
+        if isinstance(self.ent_coef, str):
+            if not self.ent_coef.startswith("auto"):
+                raise ValueError(f"ent_coef={self.ent_coef!r} is invalid: use a positive number, 'auto' or 'auto_<initial value>'")
+            init_value = float(self.ent_coef.split("_")[1]) if "_" in self.ent_coef else 1.0
+            if init_value <= 0:
+                raise ValueError(f"The initial entropy coefficient must be positive, got {init_value}")
+            self.log_ent_coef = th.log(th.ones(1, device=self.device) * init_value).requires_grad_(True)
+            self.ent_coef_optimizer = th.optim.Adam([self.log_ent_coef], lr=self.lr_schedule(1))
+        else:
+            self.ent_coef_tensor = th.tensor(float(self.ent_coef), device=self.device)
+
+    def _create_aliases(self) -> None:
+        self.actor = self.policy.actor
+        self.critic, self.critic_target = self.policy.critic, self.policy.critic_target
+        self._critic_params, self._critic_target_params = list(self.critic.parameters()), list(self.critic_target.parameters())
+
+    def train(self, gradient_steps: int, batch_size: int = 64) -> None:
+        self.policy.set_training_mode(True)
+        optimizers = [self.actor.optimizer, self.critic.optimizer]
+        if self.ent_coef_optimizer is not None:
+            optimizers.append(self.ent_coef_optimizer)
+        self._update_learning_rate(optimizers)
+        keys = ("ent_coef", "ent_coef_loss", "critic_loss", "q_values", "critic_rnn_grad_norm", "actor_loss", "actor_rnn_grad_norm")
+        logs: dict[str, list[float]] = {k: [] for k in keys}
+
+        for _ in range(gradient_steps):
+            self._n_updates += 1
+            batch = self._sample_batch(batch_size)
+            obs, prev_actions, mask = batch.observations, batch.prev_actions, batch.mask  # o_0..o_T, a_{-1}..a_{T-1}
+            obs_t, prev_actions_t = obs[:, :-1], prev_actions[:, :-1]  # the T steps that have a transition
+
+            # one actor pass over the T + 1 steps: a_t ~ pi(.|h_t) for the actor loss (t < T) and the target (t > 0)
+            actions_pi, log_prob = self.actor.act_with_log_prob(self.actor.memory(obs, prev_actions), obs)
+
+            # alpha: minimise -masked_mean(log_alpha * (log pi(a_t|h_t) + target_entropy))
+            if self.ent_coef_optimizer is not None:
+                ent_coef = th.exp(self.log_ent_coef.detach())
+                ent_coef_loss = -masked_mean(self.log_ent_coef * (log_prob[:, :-1] + self.target_entropy).detach(), mask)
+                self.ent_coef_optimizer.zero_grad()
+                ent_coef_loss.backward()
+                self.ent_coef_optimizer.step()
+                logs["ent_coef_loss"].append(ent_coef_loss.item())
+            else:
+                ent_coef = self.ent_coef_tensor
+            logs["ent_coef"].append(ent_coef.item())
+
+            with th.no_grad():
+                # y_t = r_t + gamma * (1 - terminated_t) * (min_i Q'_i(h'_{t+1}, a_{t+1}) - alpha * log pi(a_{t+1}|h_{t+1}))
+                target_memory = self.critic_target.memory(obs, prev_actions)[:, 1:]
+                next_q = th.stack(self.critic_target.q_values(target_memory, obs[:, 1:], actions_pi[:, 1:])).min(dim=0).values
+                next_q = next_q - ent_coef * log_prob[:, 1:]
+                target_q = batch.rewards + self.gamma * (1.0 - batch.terminated) * next_q
+
+            # critic: 1/2 sum_i masked_mean((Q_i(h_t, a_t) - y_t)^2)
+            critic_memory = self.critic.memory(obs_t, prev_actions_t)
+            q_values = self.critic.q_values(critic_memory, obs_t, batch.actions)
+            critic_loss = 0.5 * sum(masked_mean((q - target_q) ** 2, mask) for q in q_values)
+            logs["critic_rnn_grad_norm"].append(
+                optimizer_step(self.critic.optimizer, critic_loss, self._critic_params, self.max_grad_norm, self.critic.encoder)
+            )
+            logs["critic_loss"].append(critic_loss.item())
+            logs["q_values"].append(masked_mean(q_values[0].detach(), mask).item())
+
+            if self.policy.shared_encoder:  # the critic step changed the shared encoder: run it again
+                actions_pi, log_prob = self.actor.act_with_log_prob(self.actor.memory(obs, prev_actions), obs)
+            # actor: masked_mean(alpha * log pi(a_t|h_t) - min_i Q_i(h_t, a_t)), reusing the critic's RNN outputs
+            with frozen(self.critic.head_parameters()):
+                q_pi = th.stack(self.critic.q_values(critic_memory.detach(), obs_t, actions_pi[:, :-1])).min(dim=0).values
+                actor_loss = masked_mean(ent_coef * log_prob[:, :-1] - q_pi, mask)
+                logs["actor_rnn_grad_norm"].append(
+                    optimizer_step(self.actor.optimizer, actor_loss, self.actor.parameters(), self.max_grad_norm, self.actor.encoder)
+                )
+            logs["actor_loss"].append(actor_loss.item())
+
+            if self._n_updates % self.target_update_interval == 0:
+                polyak_update(self._critic_params, self._critic_target_params, self.tau)
+
+        self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
+        for key, values in logs.items():
+            if values:
+                self.logger.record(f"train/{key}", float(np.mean(values)))
+
+    def learn(
+        self: SelfRecurrentSAC,
+        total_timesteps: int,
+        callback: MaybeCallback = None,
+        log_interval: int = 4,
+        tb_log_name: str = "RecurrentSAC",
+        reset_num_timesteps: bool = True,
+        progress_bar: bool = False,
+    ) -> SelfRecurrentSAC:
+        return super().learn(total_timesteps, callback, log_interval, tb_log_name, reset_num_timesteps, progress_bar)
+
+    def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
+        if self.ent_coef_optimizer is not None:
+            return ["policy", "actor.optimizer", "critic.optimizer", "ent_coef_optimizer"], ["log_ent_coef"]
+        return ["policy", "actor.optimizer", "critic.optimizer"], ["ent_coef_tensor"]

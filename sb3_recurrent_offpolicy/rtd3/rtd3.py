@@ -1,0 +1,193 @@
+"""Recurrent TD3: TD3 with recurrent actor and critic, trained on windows of episodes."""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar, TypeVar
+
+import numpy as np
+import torch as th
+from torch import nn
+from stable_baselines3.common.buffers import ReplayBuffer
+from stable_baselines3.common.noise import ActionNoise, NormalActionNoise
+from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
+
+from sb3_recurrent_offpolicy.common.off_policy_algorithm import RecurrentOffPolicyAlgorithm
+from sb3_recurrent_offpolicy.common.utils import frozen, masked_mean, optimizer_step, polyak_update
+from sb3_recurrent_offpolicy.rtd3.policies import MlpGruPolicy, MlpLstmPolicy, RecurrentTD3Policy
+
+SelfRecurrentTD3 = TypeVar("SelfRecurrentTD3", bound="RecurrentTD3")
+
+
+class RecurrentTD3(RecurrentOffPolicyAlgorithm):
+    """Recurrent Twin Delayed DDPG (Ni et al. 2022, "Recurrent Model-Free RL Can Be a Strong Baseline for Many POMDPs").
+
+    Each update samples ``batch_size`` windows of ``context_length`` steps and runs every RNN once
+    over the window. Defaults follow the paper (no policy delay, exploration noise 0.1).
+
+    :param policy: ``"MlpLstmPolicy"``, ``"MlpGruPolicy"`` or a policy class
+    :param env: the environment (a gymnasium env, an env id or a VecEnv)
+    :param learning_rate: learning rate of both optimisers (a number or a schedule)
+    :param buffer_size: replay buffer size in slots (transitions plus one per episode)
+    :param learning_starts: random-action steps before learning starts
+    :param batch_size: number of windows per update
+    :param tau: Polyak coefficient of the target networks
+    :param gamma: discount factor
+    :param train_freq: update the model every ``train_freq`` steps (or ``(n, "episode")``)
+    :param gradient_steps: gradient steps per rollout (-1: as many as environment steps)
+    :param action_noise: exploration noise; ``None`` means Gaussian noise of std ``exploration_noise``
+    :param exploration_noise: std of the default Gaussian exploration noise (0 for none)
+    :param replay_buffer_class: a :class:`SequenceReplayBuffer` subclass (default: that class)
+    :param replay_buffer_kwargs: extra keyword arguments of the replay buffer
+    :param context_length: training window length, or ``-1`` for whole episodes
+    :param policy_delay: actor and target updates every ``policy_delay`` critic updates (SB3's
+        TD3 uses 2, the paper's reference 1)
+    :param target_policy_noise: std of the target policy smoothing noise
+    :param target_noise_clip: clip of the target policy smoothing noise
+    :param max_grad_norm: gradient norm clipping of each network (``None``: none, as in the paper)
+    :param stats_window_size: episodes averaged in the rollout logs
+    :param tensorboard_log: tensorboard log folder
+    :param policy_kwargs: policy keyword arguments (``rnn_type``, ``history_inputs``, ``net_arch``,
+        ``rnn_hidden_size``, ...; see :class:`RecurrentOffPolicyPolicy`)
+    :param verbose: 0 silent, 1 info, 2 debug
+    :param seed: random seed
+    :param device: torch device
+    :param _init_setup_model: build the networks at construction (False when loading)
+    """
+
+    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {"MlpLstmPolicy": MlpLstmPolicy, "MlpGruPolicy": MlpGruPolicy}
+    policy: RecurrentTD3Policy
+
+    def __init__(
+        self,
+        policy: str | type[RecurrentTD3Policy],
+        env: GymEnv | str | None,
+        learning_rate: float | Schedule = 3e-4,
+        buffer_size: int = 1_000_000,
+        learning_starts: int = 1000,
+        batch_size: int = 64,
+        tau: float = 0.005,
+        gamma: float = 0.99,
+        train_freq: int | tuple[int, str] = 1,
+        gradient_steps: int = 1,
+        action_noise: ActionNoise | None = None,
+        exploration_noise: float = 0.1,
+        replay_buffer_class: type[ReplayBuffer] | None = None,
+        replay_buffer_kwargs: dict[str, Any] | None = None,
+        context_length: int = 64,
+        policy_delay: int = 1,
+        target_policy_noise: float = 0.2,
+        target_noise_clip: float = 0.5,
+        max_grad_norm: float | None = None,
+        stats_window_size: int = 100,
+        tensorboard_log: str | None = None,
+        policy_kwargs: dict[str, Any] | None = None,
+        verbose: int = 0,
+        seed: int | None = None,
+        device: th.device | str = "auto",
+        _init_setup_model: bool = True,
+    ) -> None:
+        super().__init__(
+            policy,
+            env,
+            learning_rate,
+            buffer_size,
+            learning_starts,
+            batch_size,
+            tau,
+            gamma,
+            train_freq,
+            gradient_steps,
+            action_noise,
+            replay_buffer_class,
+            replay_buffer_kwargs,
+            context_length,
+            max_grad_norm,
+            policy_kwargs,
+            stats_window_size,
+            tensorboard_log,
+            verbose,
+            device,
+            seed,
+            _init_setup_model,
+        )
+        self.exploration_noise = exploration_noise
+        self.policy_delay = policy_delay
+        self.target_policy_noise = target_policy_noise
+        self.target_noise_clip = target_noise_clip
+        if _init_setup_model:
+            self._setup_model()
+
+    def _setup_model(self) -> None:
+        super()._setup_model()
+        if self.action_noise is None and self.exploration_noise > 0:
+            n_actions = self.action_space.shape[-1]  # type: ignore[index]
+            self.action_noise = NormalActionNoise(np.zeros(n_actions), self.exploration_noise * np.ones(n_actions))
+
+    def _create_aliases(self) -> None:
+        self.actor, self.actor_target = self.policy.actor, self.policy.actor_target
+        self.critic, self.critic_target = self.policy.critic, self.policy.critic_target
+        # through a ModuleList, a shared encoder is listed (and averaged) once
+        self._online_params = list(nn.ModuleList([self.actor, self.critic]).parameters())
+        self._target_params = list(nn.ModuleList([self.actor_target, self.critic_target]).parameters())
+
+    def train(self, gradient_steps: int, batch_size: int = 64) -> None:
+        self.policy.set_training_mode(True)
+        self._update_learning_rate([self.actor.optimizer, self.critic.optimizer])
+        logs: dict[str, list[float]] = {k: [] for k in ("critic_loss", "q_values", "critic_rnn_grad_norm", "actor_loss", "actor_rnn_grad_norm")}
+
+        for _ in range(gradient_steps):
+            self._n_updates += 1
+            batch = self._sample_batch(batch_size)
+            obs, prev_actions, mask = batch.observations, batch.prev_actions, batch.mask  # o_0..o_T, a_{-1}..a_{T-1}
+            obs_t, prev_actions_t = obs[:, :-1], prev_actions[:, :-1]  # the T steps that have a transition
+
+            with th.no_grad():
+                # a'_{t+1} = clip(mu'(h'_{t+1}) + clip(eps, -c, c), -1, 1),  eps ~ N(0, sigma^2)
+                next_actions = self.actor_target.act(self.actor_target.memory(obs, prev_actions)[:, 1:], obs[:, 1:])
+                noise = (th.randn_like(next_actions) * self.target_policy_noise).clamp(-self.target_noise_clip, self.target_noise_clip)
+                next_actions = (next_actions + noise).clamp(-1.0, 1.0)
+                # y_t = r_t + gamma * (1 - terminated_t) * min_i Q'_i(h'_{t+1}, a'_{t+1})
+                target_memory = self.critic_target.memory(obs, prev_actions)[:, 1:]
+                next_q = th.stack(self.critic_target.q_values(target_memory, obs[:, 1:], next_actions)).min(dim=0).values
+                target_q = batch.rewards + self.gamma * (1.0 - batch.terminated) * next_q
+
+            # critic: sum_i masked_mean((Q_i(h_t, a_t) - y_t)^2)
+            critic_memory = self.critic.memory(obs_t, prev_actions_t)
+            q_values = self.critic.q_values(critic_memory, obs_t, batch.actions)
+            critic_loss = sum(masked_mean((q - target_q) ** 2, mask) for q in q_values)
+            logs["critic_rnn_grad_norm"].append(
+                optimizer_step(self.critic.optimizer, critic_loss, self.critic.parameters(), self.max_grad_norm, self.critic.encoder)
+            )
+            logs["critic_loss"].append(critic_loss.item())
+            logs["q_values"].append(masked_mean(q_values[0].detach(), mask).item())
+
+            if self._n_updates % self.policy_delay == 0:
+                # actor: -masked_mean(Q_1(h_t, mu(h_t))). The critic's RNN outputs are reused: the
+                # actor loss does not train the critic, so its encoder is not run again.
+                with frozen(self.critic.head_parameters()):
+                    actor_loss = -masked_mean(self.critic.q1(critic_memory.detach(), obs_t, self.actor(obs_t, prev_actions_t)), mask)
+                    logs["actor_rnn_grad_norm"].append(
+                        optimizer_step(self.actor.optimizer, actor_loss, self.actor.parameters(), self.max_grad_norm, self.actor.encoder)
+                    )
+                logs["actor_loss"].append(actor_loss.item())
+                polyak_update(self._online_params, self._target_params, self.tau)
+
+        self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
+        for key, values in logs.items():
+            if values:
+                self.logger.record(f"train/{key}", float(np.mean(values)))
+
+    def learn(
+        self: SelfRecurrentTD3,
+        total_timesteps: int,
+        callback: MaybeCallback = None,
+        log_interval: int = 4,
+        tb_log_name: str = "RecurrentTD3",
+        reset_num_timesteps: bool = True,
+        progress_bar: bool = False,
+    ) -> SelfRecurrentTD3:
+        return super().learn(total_timesteps, callback, log_interval, tb_log_name, reset_num_timesteps, progress_bar)
+
+    def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
+        return ["policy", "actor.optimizer", "critic.optimizer"], []

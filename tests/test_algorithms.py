@@ -1,0 +1,249 @@
+"""RecurrentTD3 / RecurrentSAC: learning loop, acting state, save/load, SB3 tooling, bad input."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch as th
+from stable_baselines3.common.callbacks import EvalCallback
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.evaluation import evaluate_policy
+from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
+
+from sb3_recurrent_offpolicy import HistoryWrapper, RecurrentSAC, RecurrentTD3
+from toy_envs import CueEnv
+
+ALGOS = [RecurrentTD3, RecurrentSAC]
+HISTORIES = ["o", "oa", "or", "oar", "oard"]
+TINY_POLICY = dict(rnn_hidden_size=16, net_arch=[16, 16], obs_embed_dim=8, action_embed_dim=4, reward_embed_dim=4)
+
+
+def tiny(**overrides):
+    kwargs = dict(learning_starts=30, batch_size=4, context_length=5, buffer_size=1000, seed=0)
+    policy_kwargs = {**TINY_POLICY, **overrides.pop("policy_kwargs", {})}
+    return {**kwargs, **overrides, "policy_kwargs": policy_kwargs}
+
+
+def rollout_predictions(model, env: gym.Env, n_steps: int = 30) -> np.ndarray:
+    """Deterministic actions of ``n_steps`` steps, carrying the state like evaluate_policy does."""
+    obs, _ = env.reset(seed=3)
+    state, start, actions = None, True, []
+    for _ in range(n_steps):
+        action, state = model.predict(obs, state=state, episode_start=np.array([start]), deterministic=True)
+        actions.append(action)
+        obs, _, terminated, truncated, _ = env.step(action)
+        start = terminated or truncated
+        if start:
+            obs, _ = env.reset()
+    return np.array(actions)
+
+
+@pytest.mark.parametrize("algo", ALGOS)
+@pytest.mark.parametrize("rnn", ["lstm", "gru"])
+@pytest.mark.parametrize("history", HISTORIES)
+def test_learn_every_variant(algo, rnn, history):
+    model = algo(f"Mlp{rnn.capitalize()}Policy", CueEnv(), **tiny(policy_kwargs=dict(history_inputs=history)))
+    assert model.policy.rnn_type == rnn and model.history_inputs == history
+    model.learn(60)
+    assert model._n_updates > 0
+    assert model.replay_buffer.observations.shape[-1] == 2  # history columns are never stored
+    model.train(gradient_steps=2, batch_size=4)
+    logged = model.logger.name_to_value
+    for key in ("train/critic_loss", "train/actor_loss", "train/q_values", "train/critic_rnn_grad_norm", "train/actor_rnn_grad_norm"):
+        assert np.isfinite(logged[key]), key
+    if algo is RecurrentSAC:
+        assert logged["train/ent_coef"] > 0
+
+
+@pytest.mark.parametrize("algo", ALGOS)
+def test_acting_sees_what_training_sees(algo):
+    """Stepping predict() through an episode gives the actions of one RNN pass over its buffer window."""
+    model = algo("MlpLstmPolicy", CueEnv(horizon=12), **tiny(learning_starts=1000, context_length=-1, policy_kwargs=dict(history_inputs="oard")))
+    model.learn(12)  # one episode of random actions, stored
+    batch = model.replay_buffer.sample(1, context_length=-1)
+    obs, prev_actions = batch.observations, batch.prev_actions  # o_0..o_12, a_{-1}..a_11
+    with th.no_grad():
+        one_pass = model.actor.act(model.actor.memory(obs, prev_actions), obs, deterministic=True)[0].numpy()
+    state = None
+    for t in range(obs.shape[1]):
+        _, state = model.predict(obs[0, t].numpy(), state=state, episode_start=np.array([t == 0]), deterministic=True)
+        np.testing.assert_allclose(state[-1][0], one_pass[t], rtol=1e-4, atol=1e-5)
+        if t < batch.actions.shape[1]:  # then act with the stored action, as the rollout did
+            state = (*state[:-1], batch.actions[:, t].numpy())
+
+
+def test_predict_is_pure_and_resets_on_episode_start():
+    model = RecurrentTD3("MlpGruPolicy", make_vec_env(CueEnv, n_envs=2), **tiny())
+    obs = np.random.uniform(-1, 1, (2, 2)).astype(np.float32)
+    fresh, fresh_state = model.predict(obs, state=None, episode_start=np.ones(2, dtype=bool))
+    _, state = model.predict(obs)
+    _, state = model.predict(obs, state=state)
+    saved = [s.copy() for s in state]
+    mixed, mixed_state = model.predict(obs, state=state, episode_start=np.array([True, False]))
+    for before, after in zip(saved, state):
+        np.testing.assert_array_equal(before, after)  # the given state is not modified
+    np.testing.assert_allclose(mixed[0], fresh[0], rtol=1e-6)  # env 0 restarted from zero
+    assert not np.allclose(mixed[1], fresh[1])  # env 1 kept its history
+    continued, _ = model.predict(obs, state=state, episode_start=np.array([False, False]))
+    np.testing.assert_allclose(mixed[1], continued[1], rtol=1e-6)
+    single, single_state = model.predict(obs[0])  # one unvectorised observation
+    assert single.shape == (1,) and single_state[0].shape == (1, 1, 16)
+    with pytest.raises(ValueError, match="Invalid recurrent state"):
+        model.predict(obs, state=(np.zeros((1, 2, 16)),))
+
+
+def test_rollout_state_resets_where_episodes_start():
+    model = RecurrentSAC("MlpLstmPolicy", make_vec_env(CueEnv, n_envs=2), **tiny(learning_starts=12))
+    model.learn(20)
+    model._last_episode_starts = np.array([True, False])
+    before = [s.copy() for s in model._rollout_state]
+    model._sample_action(learning_starts=0, n_envs=2)
+    expected = model.policy.predict(model._last_obs, state=before, episode_start=np.array([True, False]))[1]
+    for got, want in zip(model._rollout_state[:-1], expected[:-1]):
+        np.testing.assert_allclose(got, want, rtol=1e-6)
+    zero = model.policy.predict(model._last_obs[:1], state=None)[1]
+    np.testing.assert_allclose(model._rollout_state[0][:, :1], zero[0], rtol=1e-6)
+    # a new learn() call resets the environments and the rollout state with them
+    model.learn(4)
+    assert model._rollout_state is not None and model._rollout_state[0].shape == (1, 2, 16)
+
+
+def test_truncation_bootstraps_and_termination_does_not():
+    model = RecurrentTD3("MlpLstmPolicy", CueEnv(horizon=6), **tiny(learning_starts=100))
+    model.learn(12)  # two truncated episodes
+    assert not model.replay_buffer.terminated.any()
+    model = RecurrentTD3("MlpLstmPolicy", CueEnv(horizon=6, terminate_at=4), **tiny(learning_starts=100))
+    model.learn(8)  # two terminated episodes of 4 steps
+    batch = model.replay_buffer.sample(8, context_length=-1)
+    np.testing.assert_array_equal(batch.terminated.numpy(), np.tile([0, 0, 0, 1], (8, 1)))
+    # the final observation is stored: o_4 shows t = 4 / horizon
+    np.testing.assert_allclose(batch.observations[:, 4, -1].numpy(), 4 / 6)
+
+
+@pytest.mark.parametrize("algo", ALGOS)
+def test_save_load_round_trip(algo, tmp_path):
+    env = CueEnv()
+    model = algo("MlpGruPolicy", env, **tiny(policy_kwargs=dict(history_inputs="oar")))
+    model.learn(50)
+    expected = rollout_predictions(model, model.wrap_history(CueEnv()))
+    model.save(tmp_path / "model.zip")
+    model.save_replay_buffer(tmp_path / "buffer.pkl")
+
+    loaded = algo.load(tmp_path / "model.zip")  # to act only
+    assert not hasattr(loaded.replay_buffer, "observations")  # no replay buffer storage allocated
+    np.testing.assert_allclose(rollout_predictions(loaded, loaded.wrap_history(CueEnv())), expected, rtol=1e-6)
+
+    resumed = algo.load(tmp_path / "model.zip", env=CueEnv())  # the env gets its HistoryWrapper
+    resumed.load_replay_buffer(tmp_path / "buffer.pkl")
+    assert resumed.replay_buffer.size() == model.replay_buffer.size()
+    resumed.learn(20, reset_num_timesteps=False)
+    assert resumed.num_timesteps == 70 and resumed._n_updates > model._n_updates
+
+
+def test_load_onto_other_spaces_is_a_clear_error(tmp_path):
+    model = RecurrentTD3("MlpLstmPolicy", CueEnv(), **tiny())
+    model.save(tmp_path / "model.zip")
+    with pytest.raises(ValueError, match="observation_space .* differs from the model's"):
+        RecurrentTD3.load(tmp_path / "model.zip", env=CueEnv(obs_dim=3))
+
+
+def test_evaluate_policy_and_eval_callback():
+    model = RecurrentSAC("MlpLstmPolicy", CueEnv(), **tiny(policy_kwargs=dict(history_inputs="or")))
+    eval_env = model.wrap_history(CueEnv())
+    callback = EvalCallback(eval_env, eval_freq=20, n_eval_episodes=2, log_path=".", warn=False, verbose=0)
+    model.learn(60, callback=callback)
+    assert len(callback.evaluations_results) == 3
+    mean, _ = evaluate_policy(model, model.wrap_history(CueEnv()), n_eval_episodes=2)
+    assert 0 <= mean <= 12
+    # an eval env without the previous-reward column fails before training, naming the fix
+    with pytest.raises(ValueError, match="wrap_history"):
+        model.learn(10, callback=EvalCallback(CueEnv(), eval_freq=5, warn=False))
+    with pytest.raises(ValueError, match="HistoryWrapper"):
+        evaluate_policy(model, CueEnv(), n_eval_episodes=1)
+
+
+@pytest.mark.parametrize("vec_env_cls", [DummyVecEnv, SubprocVecEnv])
+def test_two_envs(vec_env_cls):
+    env = make_vec_env(CueEnv, n_envs=2, vec_env_cls=vec_env_cls, wrapper_class=HistoryWrapper, wrapper_kwargs=dict(history_inputs="oar"))
+    model = RecurrentTD3("MlpLstmPolicy", env, **tiny(policy_kwargs=dict(history_inputs="oar")))
+    model.learn(60)
+    assert model.replay_buffer.size() == 60
+    env.close()
+
+
+def test_vec_env_without_history_wrapper_is_a_clear_error():
+    with pytest.raises(ValueError, match="wrapper_class=HistoryWrapper"):
+        RecurrentSAC("MlpLstmPolicy", make_vec_env(CueEnv, n_envs=2), **tiny(policy_kwargs=dict(history_inputs="oar")))
+
+
+def test_vecnormalize():
+    env = VecNormalize(make_vec_env(CueEnv, n_envs=1, wrapper_class=HistoryWrapper, wrapper_kwargs=dict(history_inputs="oar")))
+    model = RecurrentSAC("MlpGruPolicy", env, **tiny(policy_kwargs=dict(history_inputs="oar")))
+    model.learn(60)
+    assert model._n_updates > 0
+    raw = model.replay_buffer.observations[:60, 0, 0]  # cue column: -1, 0 or 1 before normalisation
+    assert np.allclose(raw, np.round(raw), atol=1e-6)  # the buffer keeps unnormalised observations
+
+
+def test_progress_bar_and_tensorboard(tmp_path):
+    model = RecurrentTD3("MlpLstmPolicy", CueEnv(), tensorboard_log=str(tmp_path / "tb"), **tiny())
+    model.learn(40, progress_bar=True)
+    assert any("events.out.tfevents" in f for _, _, files in os.walk(tmp_path / "tb") for f in files)
+
+
+@pytest.mark.parametrize("algo", ALGOS)
+def test_same_seed_same_run(algo):
+    params = []
+    for _ in range(2):
+        model = algo("MlpLstmPolicy", CueEnv(), **tiny(seed=7))
+        model.learn(50)
+        params.append(th.cat([p.flatten() for p in model.policy.parameters()]))
+    assert th.equal(params[0], params[1])
+
+
+def test_shared_encoder_ablation():
+    model = RecurrentSAC("MlpLstmPolicy", CueEnv(), **tiny(policy_kwargs=dict(shared_encoder=True)))
+    assert model.actor.encoder is model.critic.encoder
+    assert model.critic_target.encoder is not model.critic.encoder
+    model.learn(50)
+    td3 = RecurrentTD3("MlpLstmPolicy", CueEnv(), **tiny(policy_kwargs=dict(shared_encoder=True)))
+    td3.learn(50)
+    assert td3.actor_target.encoder is td3.critic_target.encoder
+
+
+def test_bad_input_errors():
+    with pytest.raises(ValueError, match="Box action space.*RecurrentSACD"):
+        RecurrentTD3("MlpLstmPolicy", "CartPole-v1")
+    with pytest.raises(ValueError, match="Box action space"):
+        RecurrentSAC("MlpLstmPolicy", "CartPole-v1")
+    with pytest.raises(ValueError, match="flat Box observation"):
+        RecurrentSAC("MlpLstmPolicy", gym.wrappers.TransformObservation(CueEnv(), lambda o: {"x": o}, gym.spaces.Dict({"x": CueEnv().observation_space})))
+    for bad in (0, -2):
+        with pytest.raises(ValueError, match="context_length"):
+            RecurrentTD3("MlpLstmPolicy", CueEnv(), context_length=bad)
+    with pytest.raises(ValueError, match="Unknown history_inputs 'oxa'"):
+        RecurrentTD3("MlpLstmPolicy", CueEnv(), policy_kwargs=dict(history_inputs="oxa"))
+    with pytest.raises(ValueError, match="Unknown history_inputs 'ora'"):
+        RecurrentTD3("MlpLstmPolicy", CueEnv(), policy_kwargs=dict(history_inputs="ora"))
+    with pytest.raises(ValueError, match="Unknown policy 'MlpPolicy'.*MlpGruPolicy"):
+        RecurrentTD3("MlpPolicy", CueEnv())
+    with pytest.raises(ValueError, match="rnn_type"):
+        RecurrentTD3("MlpLstmPolicy", CueEnv(), policy_kwargs=dict(rnn_type="transformer"))
+    with pytest.raises(KeyError, match="inner_done"):
+        env = HistoryWrapper(gym.make("Pendulum-v1"), "oard")
+        env.reset(seed=0)
+        env.step(env.action_space.sample())
+    model = RecurrentTD3("MlpLstmPolicy", CueEnv(), **tiny(learning_starts=0, context_length=-1))
+    with pytest.raises(RuntimeError, match="No complete training window"):
+        model.learn(3)  # whole-episode windows, but no episode has finished yet
+
+
+def test_import_is_light():
+    code = "import sys, sb3_recurrent_offpolicy; print(any(m in sys.modules for m in ('rl_zoo3', 'optuna', 'pybullet', 'mujoco')))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "False"

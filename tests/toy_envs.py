@@ -1,0 +1,39 @@
+"""Tiny environments for the algorithm tests."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+
+class CueEnv(gym.Env):
+    """A POMDP in miniature: a cue shown at t=0 only, then blank observations, fixed horizon.
+
+    The reward pays for actions whose sign matches the cue, so memory helps; ``info["inner_done"]``
+    marks every ``inner_length``-th step (for the ``d`` history input); ``terminate_at`` ends the
+    episode with a true termination at that step (before the time limit truncates it).
+    """
+
+    def __init__(self, horizon: int = 12, inner_length: int = 4, terminate_at: int | None = None, obs_dim: int = 2) -> None:
+        self.observation_space = spaces.Box(-1.0, 1.0, (obs_dim,), np.float32)
+        self.action_space = spaces.Box(-2.0, 2.0, (1,), np.float32)
+        self.horizon, self.inner_length, self.terminate_at = horizon, inner_length, terminate_at
+
+    def _obs(self) -> np.ndarray:
+        obs = np.zeros(self.observation_space.shape, np.float32)
+        obs[0] = self.cue if self.t == 0 else 0.0
+        obs[-1] = self.t / self.horizon
+        return obs
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        self.t, self.cue = 0, float(self.np_random.choice([-1.0, 1.0]))
+        return self._obs(), {}
+
+    def step(self, action):
+        self.t += 1
+        reward = float(np.sign(action[0]) == self.cue)
+        terminated = self.terminate_at is not None and self.t >= self.terminate_at
+        truncated = self.t >= self.horizon and not terminated
+        return self._obs(), reward, terminated, truncated, {"inner_done": self.t % self.inner_length == 0}
