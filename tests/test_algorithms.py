@@ -247,3 +247,18 @@ def test_import_is_light():
     code = "import sys, sb3_recurrent_offpolicy; print(any(m in sys.modules for m in ('rl_zoo3', 'optuna', 'pybullet', 'mujoco')))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "False"
+
+
+def test_env_may_carry_more_history_columns_than_the_model_reads(tmp_path):
+    """One env configuration (with r and d) serves models of any history inputs, e.g. in a hyperparameter search."""
+    env = make_vec_env(CueEnv, n_envs=1, wrapper_class=HistoryWrapper, wrapper_kwargs=dict(history_inputs="oard"))
+    model = RecurrentSAC("MlpGruPolicy", env, **tiny(policy_kwargs=dict(history_inputs="oa")))
+    assert model.policy.history_columns == "rd" and model.actor.encoder.reward_embed is None
+    model.learn(40)
+    model.save(tmp_path / "m.zip")
+    loaded = RecurrentSAC.load(tmp_path / "m.zip", env=CueEnv())  # wrapped with the saved columns
+    assert loaded.observation_space.shape == (4,)
+    for_d = RecurrentTD3("MlpLstmPolicy", env, **tiny(policy_kwargs=dict(history_inputs="od")))
+    assert for_d.actor.encoder.read_columns == [1]
+    with pytest.raises(ValueError, match="needs the observation columns 'r'"):
+        RecurrentTD3("MlpLstmPolicy", make_vec_env(CueEnv, n_envs=1), **tiny(policy_kwargs=dict(history_inputs="or")))

@@ -10,7 +10,9 @@ Where each input comes from, in training and in acting alike:
 - ``a``: the previous action. The replay buffer has it; when acting, the policy keeps it in the
   recurrent state that ``predict`` returns, so nothing else is needed.
 - ``r`` and ``d``: ``predict`` cannot know the previous reward or the done bit by itself, so
-  :class:`HistoryWrapper` appends them to the observation (``[obs, r_{t-1}, d_{t-1}]``). The
+  :class:`HistoryWrapper` appends them to the observation (``[obs, r_{t-1}, d_{t-1}]``). An env
+  may carry more columns than a model reads (e.g. ``r`` for an ``oa`` model, so that one env
+  configuration serves a search over history inputs); the encoders use the ones they need. The
   policy's observation space is the wrapped one, so an unwrapped environment fails loudly with a
   shape error that names the fix, never with silent zeros. The replay buffer strips these
   columns on storage (the reward is already stored, the done bit takes one byte) and rebuilds
@@ -57,6 +59,13 @@ class HistoryInputs:
     def env_columns(self) -> str:
         """The columns :class:`HistoryWrapper` appends to the observation, in order (``""``, ``"r"``, ``"d"``, ``"rd"``)."""
         return ("r" if self.reward else "") + ("d" if self.done else "")
+
+
+def check_history_columns(columns: str) -> str:
+    """Validate the layout of appended columns: ``""``, ``"r"``, ``"d"`` or ``"rd"``."""
+    if not (isinstance(columns, str) and _is_ordered_subset(columns, "rd")):
+        raise ValueError(f"history_columns={columns!r} must be '', 'r', 'd' or 'rd' (the columns HistoryWrapper appends)")
+    return columns
 
 
 def _is_ordered_subset(letters: str, alphabet: str) -> bool:

@@ -39,35 +39,39 @@ def _wrapper_fix(history: HistoryInputs) -> str:
     )
 
 
-def prepare_env(env: GymEnv | str, history: HistoryInputs) -> GymEnv:
-    """Make ``env`` give the observations the history inputs read.
+def env_history_columns(env: GymEnv) -> str:
+    """The columns a HistoryWrapper inside ``env`` (a gymnasium env or a VecEnv) appends; ``""`` without one."""
+    if not isinstance(env, VecEnv):
+        return history_columns_of(env) or ""
+    wrapped = env.env_is_wrapped(HistoryWrapper)
+    if any(wrapped) != all(wrapped):
+        raise ValueError("Only some environments of the VecEnv are wrapped with HistoryWrapper: wrap all of them.")
+    return env.get_attr("history_columns", [0])[0] if all(wrapped) else ""
 
-    A gymnasium env (or an env id) gets a :class:`HistoryWrapper` when the inputs need the previous
-    reward or done bit; a VecEnv cannot be wrapped from outside, so it must already contain one.
+
+def prepare_env(env: GymEnv | str, history: HistoryInputs, layout: str | None = None) -> tuple[GymEnv, str]:
+    """Make ``env`` give the observations the history inputs read; return it with its appended columns.
+
+    A gymnasium env (or an env id) without a :class:`HistoryWrapper` gets one when the inputs need
+    the previous reward or done bit (with the columns ``layout`` if given: a loaded model's). A VecEnv
+    cannot be wrapped from outside, so it must already contain one. An env may carry more columns
+    than the inputs read; with ``layout`` given it must carry exactly those.
     """
     if isinstance(env, str):
         env = gym.make(env)
-    if isinstance(env, VecEnv):
-        wrapped = env.env_is_wrapped(HistoryWrapper)
-        if any(wrapped) != all(wrapped):
-            raise ValueError("Only some environments of the VecEnv are wrapped with HistoryWrapper: wrap all of them.")
-        found = env.get_attr("history_columns", [0])[0] if all(wrapped) else ""
-        if found != history.env_columns:
-            raise ValueError(
-                f"history_inputs={history.spec!r} reads the appended columns {history.env_columns!r}, but the "
-                f"VecEnv's observations carry {found!r}: "
-                + (_wrapper_fix(history) if history.env_columns else "remove HistoryWrapper or set history_inputs to match it.")
-            )
-        return env
-    found = history_columns_of(env)
-    if found is None and history.env_columns:
-        return HistoryWrapper(env, history.spec)
-    if found is not None and found != history.env_columns:
+    found = env_history_columns(env)
+    if not isinstance(env, VecEnv) and history_columns_of(env) is None and (layout or history.env_columns):
+        env = HistoryWrapper(env, "o" + (history.env_columns if layout is None else layout))
+        found = env_history_columns(env)
+    missing = set(history.env_columns) - set(found)
+    if missing or (layout is not None and found != layout):
+        need = history.env_columns if layout is None else layout
         raise ValueError(
-            f"The env is wrapped with HistoryWrapper appending {found!r}, but history_inputs={history.spec!r} "
-            f"reads {history.env_columns!r}: use the same history inputs for both."
+            f"history_inputs={history.spec!r} needs the observation columns {need!r} appended by HistoryWrapper, but the "
+            f"env's observations carry {found!r}: "
+            + (_wrapper_fix(history) if isinstance(env, VecEnv) else f"wrap it with HistoryWrapper(env, {('o' + need)!r}).")
         )
-    return env
+    return env, found
 
 
 def _iter_callbacks(callback: BaseCallback):
@@ -124,8 +128,9 @@ class RecurrentOffPolicyAlgorithm(OffPolicyAlgorithm):
         self._rollout_state: PolicyState | None = None
         history = _history_of(policy_kwargs)
         if env is not None and _init_setup_model:  # load() prepares its env from the saved history inputs
-            env = prepare_env(env, history)
-            check_spaces(type(self).__name__, env.observation_space, env.action_space, history)
+            env, columns = prepare_env(env, history)
+            check_spaces(type(self).__name__, env.observation_space, env.action_space, columns)
+            policy_kwargs = {**(policy_kwargs or {}), "history_columns": columns}
         super().__init__(
             policy,
             env,  # type: ignore[arg-type]
@@ -165,10 +170,10 @@ class RecurrentOffPolicyAlgorithm(OffPolicyAlgorithm):
         """The history-input string the model's encoders read (``"oa"``, ``"oar"``, ...)."""
         return _history_of(self.policy_kwargs).spec
 
+    def _history_columns(self) -> str:
+        return self.policy_kwargs.get("history_columns", _history_of(self.policy_kwargs).env_columns)
+
     def _setup_model(self) -> None:
-        history = _history_of(self.policy_kwargs)
-        if self.env is not None:
-            prepare_env(self.env, history)
         if self.replay_buffer_class is None:
             self.replay_buffer_class = SequenceReplayBuffer
         if not issubclass(self.replay_buffer_class, SequenceReplayBuffer):
@@ -179,7 +184,7 @@ class RecurrentOffPolicyAlgorithm(OffPolicyAlgorithm):
         self.replay_buffer_kwargs = {
             **self.replay_buffer_kwargs,
             "context_length": self.context_length,
-            "history_columns": history.env_columns,
+            "history_columns": self._history_columns(),
         }
         super()._setup_model()
         self._create_aliases()
@@ -195,10 +200,10 @@ class RecurrentOffPolicyAlgorithm(OffPolicyAlgorithm):
 
         Use it for evaluation environments (``evaluate_policy``, ``EvalCallback``) built by hand.
         """
-        return prepare_env(env, _history_of(self.policy_kwargs))
+        return prepare_env(env, _history_of(self.policy_kwargs), self._history_columns())[0]
 
     def set_env(self, env: GymEnv, force_reset: bool = True) -> None:
-        super().set_env(prepare_env(env, _history_of(self.policy_kwargs)), force_reset=force_reset)
+        super().set_env(self.wrap_history(env), force_reset=force_reset)
         self._rollout_state = None
 
     @classmethod
@@ -219,7 +224,7 @@ class RecurrentOffPolicyAlgorithm(OffPolicyAlgorithm):
                 path.seek(0)
             assert data is not None
             history = _history_of(data.get("policy_kwargs"))
-            env = prepare_env(env, history)
+            env, _ = prepare_env(env, history, data["policy_kwargs"].get("history_columns", history.env_columns))
             for name in ("observation_space", "action_space"):
                 if getattr(env, name) != data[name]:
                     raise ValueError(

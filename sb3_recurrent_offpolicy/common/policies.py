@@ -12,12 +12,12 @@ from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
 from torch import nn
 
-from sb3_recurrent_offpolicy.common.history import DEFAULT_HISTORY_INPUTS, HistoryInputs
+from sb3_recurrent_offpolicy.common.history import DEFAULT_HISTORY_INPUTS, HistoryInputs, check_history_columns
 from sb3_recurrent_offpolicy.common.recurrent import HistoryEncoder, RecurrentCritic, RecurrentNetwork, check_rnn_type
 from sb3_recurrent_offpolicy.common.type_aliases import PolicyState, RNNHidden
 
 
-def check_spaces(algorithm: str, observation_space: spaces.Space, action_space: spaces.Space, history: HistoryInputs) -> None:
+def check_spaces(algorithm: str, observation_space: spaces.Space, action_space: spaces.Space, history_columns: str) -> None:
     """Raise a clear error for spaces the recurrent off-policy networks do not support."""
     if not isinstance(action_space, spaces.Box):
         hint = " For discrete actions use RecurrentSACD (SAC-Discrete)." if isinstance(action_space, spaces.Discrete) else ""
@@ -27,10 +27,10 @@ def check_spaces(algorithm: str, observation_space: spaces.Space, action_space: 
             f"{algorithm} supports flat Box observation spaces for now, got {observation_space}: flatten "
             "the observations first (gymnasium.wrappers.FlattenObservation)."
         )
-    if observation_space.shape[0] <= len(history.env_columns):
+    if observation_space.shape[0] <= len(history_columns):
         raise ValueError(
-            f"Observation space {observation_space} is too small for history_inputs={history.spec!r}, which "
-            f"expects {len(history.env_columns)} appended column(s) after the observation."
+            f"Observation space {observation_space} is too small to hold the {len(history_columns)} appended "
+            f"history column(s) {history_columns!r} after the observation."
         )
 
 
@@ -58,6 +58,8 @@ class RecurrentOffPolicyPolicy(BasePolicy):
     :param net_arch: hidden sizes of the MLP heads, a list for both or ``dict(pi=[...], qf=[...])``
     :param rnn_type: ``"lstm"`` or ``"gru"`` (default: the class's ``default_rnn_type``)
     :param history_inputs: what the encoders read: ``"o"``, ``"oa"``, ``"or"``, ``"oar"``, ``"oard"``...
+    :param history_columns: the columns HistoryWrapper appended to the observations (default: the
+        ones ``history_inputs`` reads; the algorithm sets it from its env)
     :param rnn_hidden_size: hidden size of each RNN
     :param obs_embed_dim: observation embedding size
     :param action_embed_dim: previous-action embedding size
@@ -85,6 +87,7 @@ class RecurrentOffPolicyPolicy(BasePolicy):
         net_arch: list[int] | dict[str, list[int]] | None = None,
         rnn_type: str | None = None,
         history_inputs: str = DEFAULT_HISTORY_INPUTS,
+        history_columns: str | None = None,
         rnn_hidden_size: int = 128,
         obs_embed_dim: int = 32,
         action_embed_dim: int = 16,
@@ -103,7 +106,14 @@ class RecurrentOffPolicyPolicy(BasePolicy):
             normalize_images=False,
         )
         self.history = HistoryInputs.parse(history_inputs)
-        check_spaces(type(self).__name__, observation_space, action_space, self.history)
+        self.history_columns = check_history_columns(self.history.env_columns if history_columns is None else history_columns)
+        missing = set(self.history.env_columns) - set(self.history_columns)
+        if missing:
+            raise ValueError(
+                f"history_inputs={history_inputs!r} reads {sorted(missing)}, which the observations do not carry "
+                f"(history_columns={self.history_columns!r}): wrap the env with HistoryWrapper(env, {history_inputs!r})."
+            )
+        check_spaces(type(self).__name__, observation_space, action_space, self.history_columns)
         if net_arch is None:
             net_arch = [256, 256]
         self.net_arch = net_arch
@@ -113,13 +123,15 @@ class RecurrentOffPolicyPolicy(BasePolicy):
         self.embed_dims = dict(obs_embed_dim=obs_embed_dim, action_embed_dim=action_embed_dim, reward_embed_dim=reward_embed_dim)
         self.shared_encoder = shared_encoder
         self.n_critics = n_critics
-        self.obs_dim = observation_space.shape[0] - len(self.history.env_columns)
+        self.obs_dim = observation_space.shape[0] - len(self.history_columns)
         self.action_dim = int(np.prod(action_space.shape))
         self._build(lr_schedule)
 
     # ------------------------------------------------------------------------------ building
     def make_encoder(self) -> HistoryEncoder:
-        return HistoryEncoder(self.obs_dim, self.action_dim, self.history, self.rnn_type, self.rnn_hidden_size, **self.embed_dims)
+        return HistoryEncoder(
+            self.obs_dim, self.action_dim, self.history, self.history_columns, self.rnn_type, self.rnn_hidden_size, **self.embed_dims
+        )
 
     def make_actor(self, encoder: HistoryEncoder) -> RecurrentNetwork:
         raise NotImplementedError
@@ -145,6 +157,7 @@ class RecurrentOffPolicyPolicy(BasePolicy):
             net_arch=self.net_arch,
             rnn_type=self.rnn_type,
             history_inputs=self.history.spec,
+            history_columns=self.history_columns,
             rnn_hidden_size=self.rnn_hidden_size,
             shared_encoder=self.shared_encoder,
             n_critics=self.n_critics,
@@ -183,11 +196,11 @@ class RecurrentOffPolicyPolicy(BasePolicy):
     def _check_observation(self, observation: np.ndarray) -> None:
         expected = self.observation_space.shape[0]
         if isinstance(observation, dict) or np.shape(observation)[-1:] != (expected,):
-            columns = self.history.env_columns
+            columns = self.history_columns
             fix = (
-                f" This policy reads history_inputs={self.history.spec!r}: the {len(columns)} last observation "
-                "entries must be the previous reward/done bit appended by HistoryWrapper. Wrap the environment "
-                "with model.wrap_history(env) (or HistoryWrapper(env, history_inputs=...))."
+                f" This policy (history_inputs={self.history.spec!r}) expects the {len(columns)} last observation "
+                f"entries to be the columns {columns!r} (previous reward/done bit) appended by HistoryWrapper. Wrap "
+                "the environment with model.wrap_history(env) (or HistoryWrapper(env, history_inputs=...))."
                 if columns
                 else ""
             )

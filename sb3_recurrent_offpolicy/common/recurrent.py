@@ -45,6 +45,7 @@ class HistoryEncoder(nn.Module):
     :param obs_dim: observation size without the appended history columns
     :param action_dim: action size
     :param history: which history inputs to read
+    :param history_columns: the columns appended to the observations (a superset of what ``history`` reads)
     :param rnn_type: ``"lstm"`` or ``"gru"``
     :param hidden_size: RNN hidden size
     :param obs_embed_dim: observation embedding size
@@ -57,6 +58,7 @@ class HistoryEncoder(nn.Module):
         obs_dim: int,
         action_dim: int,
         history: HistoryInputs,
+        history_columns: str,
         rnn_type: str = "lstm",
         hidden_size: int = 128,
         obs_embed_dim: int = 32,
@@ -64,13 +66,14 @@ class HistoryEncoder(nn.Module):
         reward_embed_dim: int = 16,
     ) -> None:
         super().__init__()
-        self.n_columns = len(history.env_columns)
+        self.n_columns = len(history_columns)
+        self.read_columns = [history_columns.index(c) for c in history.env_columns]
         self.rnn_type = check_rnn_type(rnn_type)
         self.hidden_size = hidden_size
         self.obs_embed = nn.Linear(obs_dim, obs_embed_dim)
         self.action_embed = nn.Linear(action_dim, action_embed_dim) if history.action else None
-        self.reward_embed = nn.Linear(self.n_columns, reward_embed_dim) if self.n_columns else None
-        input_size = obs_embed_dim + (action_embed_dim if history.action else 0) + (reward_embed_dim if self.n_columns else 0)
+        self.reward_embed = nn.Linear(len(self.read_columns), reward_embed_dim) if self.read_columns else None
+        input_size = obs_embed_dim + (action_embed_dim if history.action else 0) + (reward_embed_dim if self.read_columns else 0)
         self.rnn = RNN_TYPES[rnn_type](input_size, hidden_size, batch_first=True)
         for name, param in self.rnn.named_parameters():
             if name.startswith("weight"):
@@ -87,6 +90,8 @@ class HistoryEncoder(nn.Module):
         if self.action_embed is not None:
             embeddings.append(F.relu(self.action_embed(prev_actions)))
         if self.reward_embed is not None:
+            if len(self.read_columns) < self.n_columns:
+                columns = columns[..., self.read_columns]
             embeddings.append(F.relu(self.reward_embed(columns)))
         return self.rnn(th.cat(embeddings, dim=-1), hidden)
 

@@ -1,0 +1,80 @@
+"""One learning run: an agent on an env for a budget of env steps, evaluated every ``--eval-freq`` steps.
+
+Writes ``<out>/<algo>_<env>_s<seed>/evaluations.npz`` (SB3's EvalCallback format: deterministic
+returns of ``--eval-episodes`` episodes) and ``time.txt`` (wall seconds).
+
+usage: python benchmarks/learning.py --algo rtd3 --env PendulumV-v0 --seed 0 [--steps 20000] [--out benchmarks/results/pendulum]
+Algorithms: rtd3, rsac (recurrent, CPU-sized config below), td3, sac (SB3's MlpPolicy, same gamma/lr/budget).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+
+import gymnasium as gym
+import torch as th
+from stable_baselines3 import SAC, TD3
+from stable_baselines3.common.callbacks import EvalCallback
+from stable_baselines3.common.monitor import Monitor
+from stable_baselines3.common.noise import NormalActionNoise
+
+import zoo_envs  # noqa: F401  (registers the env ids)
+from sb3_recurrent_offpolicy import RecurrentSAC, RecurrentTD3
+
+#: The CPU-sized recurrent configuration of the sanity benchmarks (the paper's sizes are 128 / [256, 256] / batch 64).
+RECURRENT = dict(
+    learning_rate=3e-4,
+    gamma=0.9,
+    batch_size=32,
+    context_length=32,
+    learning_starts=1000,
+    policy_kwargs=dict(rnn_hidden_size=64, net_arch=[64, 64], history_inputs="oa"),
+)
+MARKOV = dict(learning_rate=3e-4, gamma=0.9, batch_size=256, learning_starts=1000, policy_kwargs=dict(net_arch=[64, 64]))
+
+
+def make_model(algo: str, env: gym.Env, seed: int):
+    if algo == "rtd3":
+        return RecurrentTD3("MlpLstmPolicy", env, seed=seed, **RECURRENT)
+    if algo == "rsac":
+        return RecurrentSAC("MlpLstmPolicy", env, seed=seed, **RECURRENT)
+    if algo == "td3":
+        noise = NormalActionNoise(0.0 * env.action_space.low, 0.1 + 0.0 * env.action_space.low)
+        return TD3("MlpPolicy", env, seed=seed, action_noise=noise, policy_delay=1, **MARKOV)
+    if algo == "sac":
+        return SAC("MlpPolicy", env, seed=seed, **MARKOV)
+    raise ValueError(f"unknown algo {algo!r}")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--algo", required=True, choices=["rtd3", "rsac", "td3", "sac"])
+    parser.add_argument("--env", required=True)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--steps", type=int, default=20_000)
+    parser.add_argument("--eval-freq", type=int, default=2000)
+    parser.add_argument("--eval-episodes", type=int, default=5)
+    parser.add_argument("--threads", type=int, default=1)
+    parser.add_argument("--out", default="benchmarks/results/pendulum")
+    args = parser.parse_args()
+    th.set_num_threads(args.threads)
+    run_dir = os.path.join(args.out, f"{args.algo}_{args.env}_s{args.seed}")
+    os.makedirs(run_dir, exist_ok=True)
+
+    model = make_model(args.algo, Monitor(gym.make(args.env)), args.seed)
+    eval_env = Monitor(gym.make(args.env))
+    if hasattr(model, "wrap_history"):
+        eval_env = model.wrap_history(eval_env)
+    eval_env.reset(seed=10_000 + args.seed)
+    callback = EvalCallback(eval_env, eval_freq=args.eval_freq, n_eval_episodes=args.eval_episodes, log_path=run_dir, verbose=0)
+    start = time.time()
+    model.learn(args.steps, callback=callback)
+    with open(os.path.join(run_dir, "time.txt"), "w") as f:
+        f.write(f"{time.time() - start:.1f}\n")
+    print(f"{run_dir}: done in {time.time() - start:.0f}s, last eval {callback.last_mean_reward:.1f}", flush=True)
+
+
+if __name__ == "__main__":
+    main()
