@@ -56,9 +56,8 @@ class _EpisodeTable:
     def __init__(self, n_columns: int, capacity: int = 64) -> None:
         self.start = np.zeros((n_columns, capacity), dtype=np.int64)  # absolute slot index
         self.length = np.zeros((n_columns, capacity), dtype=np.int64)  # transitions
-        self.first = np.zeros(n_columns, dtype=np.int64)
-        self.count = np.zeros(n_columns, dtype=np.int64)
-        self.cols = np.arange(n_columns)
+        self.first = [0] * n_columns
+        self.count = [0] * n_columns
 
     @property
     def capacity(self) -> int:
@@ -68,42 +67,38 @@ class _EpisodeTable:
     def nbytes(self) -> int:
         return self.start.nbytes + self.length.nbytes
 
-    def newest(self) -> np.ndarray:
-        """Ring index of each column's newest episode."""
-        return (self.first + self.count - 1) % self.capacity
-
-    def push(self, columns: np.ndarray, starts: np.ndarray) -> None:
-        """Open a new (empty) episode in each of ``columns``."""
-        if len(columns) == 0:
-            return
-        if (self.count[columns] >= self.capacity).any():
+    def push(self, col: int, start: int) -> None:
+        """Open a new (empty) episode starting at absolute slot ``start`` in column ``col``."""
+        if self.count[col] == self.capacity:
             self._grow()
-        idx = (self.first[columns] + self.count[columns]) % self.capacity
-        self.start[columns, idx] = starts
-        self.length[columns, idx] = 0
-        self.count[columns] += 1
+        idx = (self.first[col] + self.count[col]) % self.capacity
+        self.start[col, idx], self.length[col, idx] = start, 0
+        self.count[col] += 1
 
-    def live(self, column: int) -> tuple[np.ndarray, np.ndarray]:
+    def extend_newest(self, col: int) -> None:
+        """One more transition in the column's newest episode."""
+        self.length[col, (self.first[col] + self.count[col] - 1) % self.capacity] += 1
+
+    def live(self, col: int) -> tuple[np.ndarray, np.ndarray]:
         """Starts and lengths of a column's stored episodes, oldest first."""
-        idx = (self.first[column] + np.arange(self.count[column])) % self.capacity
-        return self.start[column, idx], self.length[column, idx]
+        idx = (self.first[col] + np.arange(self.count[col])) % self.capacity
+        return self.start[col, idx], self.length[col, idx]
 
-    def evict_before(self, limit: np.ndarray) -> None:
-        """Drop the episodes whose first slot is older than ``limit[column]`` (overwritten by the ring).
+    def evict_before(self, col: int, limit: int) -> None:
+        """Drop the column's episodes whose first slot is older than ``limit`` (overwritten by the ring).
 
         A finished episode goes whole, so no window ever reads an overwritten slot; the newest
         episode (only when it is longer than the ring itself) is cut at the front instead.
         """
-        stale = (self.count > 0) & (self.start[self.cols, self.first] < limit)
-        for col in np.flatnonzero(stale):
-            while self.count[col] > 1 and self.start[col, self.first[col]] < limit[col]:
-                self.first[col] = (self.first[col] + 1) % self.capacity
-                self.count[col] -= 1
+        while self.count[col] and self.start[col, self.first[col]] < limit:
             oldest = self.first[col]
-            cut = limit[col] - self.start[col, oldest]
-            if cut > 0:
+            if self.count[col] == 1:
+                cut = limit - self.start[col, oldest]
                 self.start[col, oldest] += cut
                 self.length[col, oldest] -= cut
+                return
+            self.first[col] = (oldest + 1) % self.capacity
+            self.count[col] -= 1
 
     def _grow(self) -> None:
         n_columns, capacity = self.start.shape
@@ -113,7 +108,7 @@ class _EpisodeTable:
             starts, lengths = self.live(col)
             start[col, : len(starts)], length[col, : len(lengths)] = starts, lengths
         self.start, self.length = start, length
-        self.first[:] = 0
+        self.first = [0] * n_columns
 
 
 class SequenceReplayBuffer(ReplayBuffer):
@@ -178,9 +173,8 @@ class SequenceReplayBuffer(ReplayBuffer):
     def reset(self) -> None:
         """Forget every stored episode (storage stays allocated if it was)."""
         super().reset()
-        self._cols = np.arange(self.n_envs)
-        self._head = np.zeros(self.n_envs, dtype=np.int64)  # absolute index of the next step slot
-        self._open = np.zeros(self.n_envs, dtype=bool)  # column is inside an episode
+        self._head = [0] * self.n_envs  # per column: absolute index of the next step slot
+        self._open = [False] * self.n_envs  # per column: inside an episode
         self._episodes = _EpisodeTable(self.n_envs)
 
     def _allocate(self) -> None:
@@ -210,7 +204,7 @@ class SequenceReplayBuffer(ReplayBuffer):
         n_transitions = self.size()
         if n_transitions == 0:
             return float("nan")
-        n_episodes = int(self._episodes.count.sum())
+        n_episodes = sum(self._episodes.count)
         return (self.bytes_per_slot * (n_transitions + n_episodes) + self._episodes.nbytes) / n_transitions
 
     def size(self) -> int:
@@ -229,7 +223,7 @@ class SequenceReplayBuffer(ReplayBuffer):
         """Store one transition per environment (``next_obs`` holds the terminal observation on ``done``)."""
         if not self._allocated:
             self._allocate()
-        n_extra, size, cols = len(self.history_columns), self.buffer_size, self._cols
+        n_extra = len(self.history_columns)
         obs, extra = split_history_columns(np.asarray(obs, dtype=self.obs_dtype).reshape(self.n_envs, -1), n_extra)
         next_obs, next_extra = split_history_columns(
             np.asarray(next_obs, dtype=self.obs_dtype).reshape(self.n_envs, -1), n_extra
@@ -237,43 +231,59 @@ class SequenceReplayBuffer(ReplayBuffer):
         action = np.asarray(action).reshape(self.n_envs, self.action_dim)
         reward = np.asarray(reward, dtype=np.float32).reshape(self.n_envs)
         done = np.asarray(done, dtype=bool).reshape(self.n_envs)
+        terminated = done & ~self._timeouts(infos, done)
+        for col in range(self.n_envs):
+            self._add_to_column(col, obs[col], next_obs[col], action[col], reward[col], bool(done[col]), terminated[col], extra[col], next_extra[col])
+        self.full = self.full or max(self._head) >= self.buffer_size
+        self.pos = self._head[0] % self.buffer_size
 
+    def _add_to_column(
+        self,
+        col: int,
+        obs: np.ndarray,
+        next_obs: np.ndarray,
+        action: np.ndarray,
+        reward: np.float32,
+        done: bool,
+        terminated: bool,
+        extra: np.ndarray,
+        next_extra: np.ndarray,
+    ) -> None:
+        size, head = self.buffer_size, self._head[col]
         # Continue the open episode only if obs is the next_obs stored at the previous call;
         # otherwise (a reset mid-episode) keep that one as truncated and start a new one.
-        continuing = self._open & (self.observations[self._head % size, cols] == obs).all(axis=1)
-        self._head += self._open & ~continuing
-        self._episodes.push(np.flatnonzero(~continuing), self._head[~continuing])
+        if self._open[col] and not (self.observations[head % size, col] == obs).all():
+            head += 1
+            self._open[col] = False
+        if not self._open[col]:
+            self._episodes.push(col, head)
         if "r" in self.history_columns:
-            self._check_reward_column(extra[:, self.history_columns.index("r")], continuing)
+            self._check_reward_column(col, extra[self.history_columns.index("r")], head)
 
-        slot, next_slot = self._head % size, (self._head + 1) % size
-        self.observations[slot, cols] = obs
-        self.observations[next_slot, cols] = next_obs  # the final observation if this step ends the episode
-        self.actions[slot, cols] = action
-        self.rewards[slot, cols] = reward
-        self.terminated[slot, cols] = done & ~self._timeouts(infos, done)
+        slot, next_slot = head % size, (head + 1) % size
+        self.observations[slot, col] = obs
+        self.observations[next_slot, col] = next_obs  # the final observation if this step ends the episode
+        self.actions[slot, col] = action
+        self.rewards[slot, col] = reward
+        self.terminated[slot, col] = terminated
         if "d" in self.history_columns:
-            d_col = self.history_columns.index("d")
-            self.done_bits[slot, cols] = extra[:, d_col]
-            self.done_bits[next_slot, cols] = next_extra[:, d_col]
-        self._episodes.length[cols, self._episodes.newest()] += 1
+            d_index = self.history_columns.index("d")
+            self.done_bits[slot, col], self.done_bits[next_slot, col] = extra[d_index], next_extra[d_index]
+        self._episodes.extend_newest(col)
 
-        self._head += 1 + done  # a finished episode keeps its final-observation slot
-        self._open = ~done
-        self.full = self.full or bool((self._head >= size).any())
-        self.pos = int(self._head[0] % size)
-        # the write at next_slot (absolute index head - done) overwrote everything older than this
-        self._episodes.evict_before(self._head + 1 - done - size)
+        self._head[col] = head + 1 + done  # a finished episode keeps its final-observation slot
+        self._open[col] = not done
+        self._episodes.evict_before(col, head + 2 - size)  # next_slot overwrote everything older
 
     def _timeouts(self, infos: list[dict[str, Any]], done: np.ndarray) -> np.ndarray:
         if not self.handle_timeout_termination:
             return np.zeros(self.n_envs, dtype=bool)
         return np.array([bool(info.get("TimeLimit.truncated", False)) for info in infos], dtype=bool) & done
 
-    def _check_reward_column(self, reward_column: np.ndarray, continuing: np.ndarray) -> None:
+    def _check_reward_column(self, col: int, reward_column: float, head: int) -> None:
         """The appended r_{t-1} must be the reward stored for t-1 (0 at an episode start)."""
-        previous = np.where(continuing, self.rewards[(self._head - 1) % self.buffer_size, self._cols], 0.0)
-        if not np.allclose(reward_column, previous, rtol=1e-5, atol=1e-6):
+        previous = self.rewards[(head - 1) % self.buffer_size, col] if self._open[col] else 0.0
+        if not np.isclose(reward_column, previous, rtol=1e-5, atol=1e-6):
             raise ValueError(
                 "The previous reward appended to the observation by HistoryWrapper "
                 f"({reward_column}) differs from the reward stored for the previous step ({previous}): "
