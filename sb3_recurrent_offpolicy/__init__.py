@@ -1,13 +1,14 @@
-"""Recurrent (LSTM/GRU) off-policy RL for Stable-Baselines3: RecurrentTD3 and RecurrentSAC."""
+"""Recurrent (LSTM/GRU) off-policy RL for Stable-Baselines3: RecurrentTD3, RecurrentSAC and RecurrentSACD."""
 
 import os
 
 from sb3_recurrent_offpolicy.common.buffers import SequenceReplayBuffer
 from sb3_recurrent_offpolicy.common.history import HistoryWrapper
 from sb3_recurrent_offpolicy.rsac import RecurrentSAC
+from sb3_recurrent_offpolicy.rsacd import RecurrentSACD
 from sb3_recurrent_offpolicy.rtd3 import RecurrentTD3
 
 with open(os.path.join(os.path.dirname(__file__), "version.txt")) as file_handler:
     __version__ = file_handler.read().strip()
 
-__all__ = ["HistoryWrapper", "RecurrentSAC", "RecurrentTD3", "SequenceReplayBuffer", "__version__"]
+__all__ = ["HistoryWrapper", "RecurrentSAC", "RecurrentSACD", "RecurrentTD3", "SequenceReplayBuffer", "__version__"]

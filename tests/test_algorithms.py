@@ -15,10 +15,10 @@ from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.evaluation import evaluate_policy
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
 
-from sb3_recurrent_offpolicy import HistoryWrapper, RecurrentSAC, RecurrentTD3
+from sb3_recurrent_offpolicy import HistoryWrapper, RecurrentSAC, RecurrentSACD, RecurrentTD3
 from toy_envs import CueEnv
 
-ALGOS = [RecurrentTD3, RecurrentSAC]
+ALGOS = [RecurrentTD3, RecurrentSAC, RecurrentSACD]
 HISTORIES = ["o", "oa", "or", "oar", "oard"]
 TINY_POLICY = dict(rnn_hidden_size=16, net_arch=[16, 16], obs_embed_dim=8, action_embed_dim=4, reward_embed_dim=4)
 
@@ -27,6 +27,11 @@ def tiny(**overrides):
     kwargs = dict(learning_starts=30, batch_size=4, context_length=5, buffer_size=1000, seed=0)
     policy_kwargs = {**TINY_POLICY, **overrides.pop("policy_kwargs", {})}
     return {**kwargs, **overrides, "policy_kwargs": policy_kwargs}
+
+
+def cue_env(algo, **kwargs) -> CueEnv:
+    """The toy POMDP with the action space the algorithm acts in."""
+    return CueEnv(discrete=algo is RecurrentSACD, **kwargs)
 
 
 def rollout_predictions(model, env: gym.Env, n_steps: int = 30) -> np.ndarray:
@@ -47,7 +52,7 @@ def rollout_predictions(model, env: gym.Env, n_steps: int = 30) -> np.ndarray:
 @pytest.mark.parametrize("rnn", ["lstm", "gru"])
 @pytest.mark.parametrize("history", HISTORIES)
 def test_learn_every_variant(algo, rnn, history):
-    model = algo(f"Mlp{rnn.capitalize()}Policy", CueEnv(), **tiny(policy_kwargs=dict(history_inputs=history)))
+    model = algo(f"Mlp{rnn.capitalize()}Policy", cue_env(algo), **tiny(policy_kwargs=dict(history_inputs=history)))
     assert model.policy.rnn_type == rnn and model.history_inputs == history
     model.learn(60)
     assert model._n_updates > 0
@@ -56,14 +61,14 @@ def test_learn_every_variant(algo, rnn, history):
     logged = model.logger.name_to_value
     for key in ("train/critic_loss", "train/actor_loss", "train/q_values", "train/critic_rnn_grad_norm", "train/actor_rnn_grad_norm"):
         assert np.isfinite(logged[key]), key
-    if algo is RecurrentSAC:
+    if algo is not RecurrentTD3:
         assert logged["train/ent_coef"] > 0
 
 
 @pytest.mark.parametrize("algo", ALGOS)
 def test_acting_sees_what_training_sees(algo):
     """Stepping predict() through an episode gives the actions of one RNN pass over its buffer window."""
-    model = algo("MlpLstmPolicy", CueEnv(horizon=12), **tiny(learning_starts=1000, context_length=-1, policy_kwargs=dict(history_inputs="oard")))
+    model = algo("MlpLstmPolicy", cue_env(algo, horizon=12), **tiny(learning_starts=1000, context_length=-1, policy_kwargs=dict(history_inputs="oard")))
     model.learn(12)  # one episode of random actions, stored
     batch = model.replay_buffer.sample(1, context_length=-1)
     obs, prev_actions = batch.observations, batch.prev_actions  # o_0..o_12, a_{-1}..a_11
@@ -72,9 +77,9 @@ def test_acting_sees_what_training_sees(algo):
     state = None
     for t in range(obs.shape[1]):
         _, state = model.predict(obs[0, t].numpy(), state=state, episode_start=np.array([t == 0]), deterministic=True)
-        np.testing.assert_allclose(state[-1][0], one_pass[t], rtol=1e-4, atol=1e-5)
+        np.testing.assert_allclose(state[-1][0], model.policy.action_vector(one_pass[t : t + 1])[0], rtol=1e-4, atol=1e-5)
         if t < batch.actions.shape[1]:  # then act with the stored action, as the rollout did
-            state = (*state[:-1], batch.actions[:, t].numpy())
+            state = (*state[:-1], batch.prev_actions[:, t + 1].numpy())
 
 
 def test_predict_is_pure_and_resets_on_episode_start():
@@ -127,18 +132,17 @@ def test_truncation_bootstraps_and_termination_does_not():
 
 @pytest.mark.parametrize("algo", ALGOS)
 def test_save_load_round_trip(algo, tmp_path):
-    env = CueEnv()
-    model = algo("MlpGruPolicy", env, **tiny(policy_kwargs=dict(history_inputs="oar")))
+    model = algo("MlpGruPolicy", cue_env(algo), **tiny(policy_kwargs=dict(history_inputs="oar")))
     model.learn(50)
-    expected = rollout_predictions(model, model.wrap_history(CueEnv()))
+    expected = rollout_predictions(model, model.wrap_history(cue_env(algo)))
     model.save(tmp_path / "model.zip")
     model.save_replay_buffer(tmp_path / "buffer.pkl")
 
     loaded = algo.load(tmp_path / "model.zip")  # to act only
     assert not hasattr(loaded.replay_buffer, "observations")  # no replay buffer storage allocated
-    np.testing.assert_allclose(rollout_predictions(loaded, loaded.wrap_history(CueEnv())), expected, rtol=1e-6)
+    np.testing.assert_allclose(rollout_predictions(loaded, loaded.wrap_history(cue_env(algo))), expected, rtol=1e-6)
 
-    resumed = algo.load(tmp_path / "model.zip", env=CueEnv())  # the env gets its HistoryWrapper
+    resumed = algo.load(tmp_path / "model.zip", env=cue_env(algo))  # the env gets its HistoryWrapper
     resumed.load_replay_buffer(tmp_path / "buffer.pkl")
     assert resumed.replay_buffer.size() == model.replay_buffer.size()
     resumed.learn(20, reset_num_timesteps=False)
@@ -200,7 +204,7 @@ def test_progress_bar_and_tensorboard(tmp_path):
 def test_same_seed_same_run(algo):
     params = []
     for _ in range(2):
-        model = algo("MlpLstmPolicy", CueEnv(), **tiny(seed=7))
+        model = algo("MlpLstmPolicy", cue_env(algo), **tiny(seed=7))
         model.learn(50)
         params.append(th.cat([p.flatten() for p in model.policy.parameters()]))
     assert th.equal(params[0], params[1])
@@ -221,6 +225,8 @@ def test_bad_input_errors():
         RecurrentTD3("MlpLstmPolicy", "CartPole-v1")
     with pytest.raises(ValueError, match="Box action space"):
         RecurrentSAC("MlpLstmPolicy", "CartPole-v1")
+    with pytest.raises(ValueError, match="Discrete action space.*use RecurrentSAC"):
+        RecurrentSACD("MlpLstmPolicy", CueEnv())
     with pytest.raises(ValueError, match="flat Box observation"):
         RecurrentSAC("MlpLstmPolicy", gym.wrappers.TransformObservation(CueEnv(), lambda o: {"x": o}, gym.spaces.Dict({"x": CueEnv().observation_space})))
     for bad in (0, -2):

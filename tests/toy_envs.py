@@ -10,14 +10,17 @@ from gymnasium import spaces
 class CueEnv(gym.Env):
     """A POMDP in miniature: a cue shown at t=0 only, then blank observations, fixed horizon.
 
-    The reward pays for actions whose sign matches the cue, so memory helps; ``info["inner_done"]``
+    The reward pays for actions whose sign matches the cue (with ``discrete``, action 1 is +1 and
+    action 0 is -1), so memory helps; ``info["inner_done"]``
     marks every ``inner_length``-th step (for the ``d`` history input); ``terminate_at`` ends the
     episode with a true termination at that step (before the time limit truncates it).
     """
 
-    def __init__(self, horizon: int = 12, inner_length: int = 4, terminate_at: int | None = None, obs_dim: int = 2) -> None:
+    def __init__(
+        self, horizon: int = 12, inner_length: int = 4, terminate_at: int | None = None, obs_dim: int = 2, discrete: bool = False
+    ) -> None:
         self.observation_space = spaces.Box(-1.0, 1.0, (obs_dim,), np.float32)
-        self.action_space = spaces.Box(-2.0, 2.0, (1,), np.float32)
+        self.action_space = spaces.Discrete(2) if discrete else spaces.Box(-2.0, 2.0, (1,), np.float32)
         self.horizon, self.inner_length, self.terminate_at = horizon, inner_length, terminate_at
 
     def _obs(self) -> np.ndarray:
@@ -33,7 +36,8 @@ class CueEnv(gym.Env):
 
     def step(self, action):
         self.t += 1
-        reward = float(np.sign(action[0]) == self.cue)
+        sign = 2 * int(action) - 1 if isinstance(self.action_space, spaces.Discrete) else np.sign(action[0])
+        reward = float(sign == self.cue)
         terminated = self.terminate_at is not None and self.t >= self.terminate_at
         truncated = self.t >= self.horizon and not terminated
         return self._obs(), reward, terminated, truncated, {"inner_done": self.t % self.inner_length == 0}

@@ -165,7 +165,9 @@ class SequenceReplayBuffer(ReplayBuffer):
         self.history_columns = history_columns
         self.obs_dim = observation_space.shape[0] - len(history_columns)
         self.obs_dtype = observation_space.dtype
-        self.action_dtype = self._maybe_cast_dtype(action_space.dtype)
+        self.discrete = isinstance(action_space, spaces.Discrete)
+        # a discrete action takes the smallest unsigned integer type that holds it
+        self.action_dtype = np.min_scalar_type(action_space.n - 1) if self.discrete else self._maybe_cast_dtype(action_space.dtype)
         self._allocated = False
         self.reset()
 
@@ -352,6 +354,10 @@ class SequenceReplayBuffer(ReplayBuffer):
 
         observations = self.observations[slots, col]
         prev_actions = self.actions[prev_slots, col]
+        if self.discrete:  # the encoders read one-hot actions; the losses take indices
+            indices = prev_actions[..., 0].astype(np.int64)
+            actions = th.as_tensor(indices[:, 1:], device=self.device)
+            prev_actions = np.eye(self.action_space.n, dtype=np.float32)[indices]
         prev_rewards = self.rewards[prev_slots, col]
         prev_actions[at_episode_start, 0] = 0.0  # nothing came before an episode's first step
         prev_rewards[at_episode_start, 0] = 0.0
@@ -372,7 +378,7 @@ class SequenceReplayBuffer(ReplayBuffer):
         return SequenceBatch(
             observations=th.as_tensor(observations, dtype=th.float32, device=self.device),
             prev_actions=prev_actions_t,
-            actions=prev_actions_t[:, 1:],
+            actions=actions if self.discrete else prev_actions_t[:, 1:],
             rewards=th.as_tensor(rewards, dtype=th.float32, device=self.device),
             terminated=th.as_tensor(terminated, dtype=th.float32, device=self.device),
             mask=th.as_tensor(mask, dtype=th.float32, device=self.device),

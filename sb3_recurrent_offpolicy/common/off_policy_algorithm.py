@@ -22,7 +22,7 @@ from stable_baselines3.common.vec_env import VecEnv
 from sb3_recurrent_offpolicy.common.buffers import SequenceReplayBuffer, check_context_length
 from sb3_recurrent_offpolicy.common.history import DEFAULT_HISTORY_INPUTS, HistoryInputs, HistoryWrapper, history_columns_of
 from sb3_recurrent_offpolicy.common.policies import RecurrentOffPolicyPolicy, check_spaces
-from sb3_recurrent_offpolicy.common.type_aliases import PolicyState
+from sb3_recurrent_offpolicy.common.type_aliases import PolicyState, SequenceBatch
 
 SelfRecurrentOffPolicyAlgorithm = TypeVar("SelfRecurrentOffPolicyAlgorithm", bound="RecurrentOffPolicyAlgorithm")
 
@@ -97,6 +97,8 @@ class RecurrentOffPolicyAlgorithm(OffPolicyAlgorithm):
 
     policy: RecurrentOffPolicyPolicy
     replay_buffer: SequenceReplayBuffer
+    #: the action space the algorithm acts in
+    action_space_type: type[spaces.Space] = spaces.Box
 
     def __init__(
         self,
@@ -129,7 +131,7 @@ class RecurrentOffPolicyAlgorithm(OffPolicyAlgorithm):
         history = _history_of(policy_kwargs)
         if env is not None and _init_setup_model:  # load() prepares its env from the saved history inputs
             env, columns = prepare_env(env, history)
-            check_spaces(type(self).__name__, env.observation_space, env.action_space, columns)
+            check_spaces(type(self).__name__, env.observation_space, env.action_space, columns, self.action_space_type)
             policy_kwargs = {**(policy_kwargs or {}), "history_columns": columns}
         super().__init__(
             policy,
@@ -153,7 +155,7 @@ class RecurrentOffPolicyAlgorithm(OffPolicyAlgorithm):
             seed=seed,
             support_multi_env=True,
             sde_support=False,
-            supported_action_spaces=(spaces.Box,),
+            supported_action_spaces=(self.action_space_type,),
         )
 
     # ------------------------------------------------------------------------------ setup
@@ -272,12 +274,14 @@ class RecurrentOffPolicyAlgorithm(OffPolicyAlgorithm):
         )
         if self.num_timesteps < learning_starts:
             action = np.array([self.action_space.sample() for _ in range(n_envs)])
-        scaled_action = self.policy.scale_action(action)
-        if action_noise is not None:
-            scaled_action = np.clip(scaled_action + action_noise(), -1, 1)
+        buffer_action = action
+        if isinstance(self.action_space, spaces.Box):  # the buffer stores actions in [-1, 1]
+            buffer_action = self.policy.scale_action(action)
+            if action_noise is not None:
+                buffer_action = np.clip(buffer_action + action_noise(), -1, 1)
         # the next step's "previous action" is the action taken, as the replay buffer stores it
-        self._rollout_state = (*state[:-1], scaled_action.astype(np.float32))
-        return self.policy.unscale_action(scaled_action), scaled_action
+        self._rollout_state = (*state[:-1], self.policy.action_vector(buffer_action))
+        return self.policy.to_env_action(buffer_action), buffer_action
 
     def _store_transition(
         self,
@@ -301,5 +305,12 @@ class RecurrentOffPolicyAlgorithm(OffPolicyAlgorithm):
         """Action(s) and next recurrent state; see :meth:`RecurrentOffPolicyPolicy.predict`."""
         return self.policy.predict(observation, state, episode_start, deterministic)
 
-    def _sample_batch(self, batch_size: int):
+    def _record_train_logs(self, logs: dict[str, list[float]]) -> None:
+        """Record the mean of each training statistic collected over the gradient steps."""
+        self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
+        for key, values in logs.items():
+            if values:
+                self.logger.record(f"train/{key}", float(np.mean(values)))
+
+    def _sample_batch(self, batch_size: int) -> SequenceBatch:
         return self.replay_buffer.sample(batch_size, env=self._vec_normalize_env, context_length=self.context_length)

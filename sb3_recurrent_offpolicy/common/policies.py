@@ -17,11 +17,23 @@ from sb3_recurrent_offpolicy.common.recurrent import HistoryEncoder, RecurrentCr
 from sb3_recurrent_offpolicy.common.type_aliases import PolicyState, RNNHidden
 
 
-def check_spaces(algorithm: str, observation_space: spaces.Space, action_space: spaces.Space, history_columns: str) -> None:
+_ACTION_SPACE_HINTS = {
+    spaces.Box: ("a continuous Box", "For discrete actions use RecurrentSACD (SAC-Discrete)."),
+    spaces.Discrete: ("a Discrete", "For continuous actions use RecurrentSAC or RecurrentTD3."),
+}
+
+
+def check_spaces(
+    algorithm: str,
+    observation_space: spaces.Space,
+    action_space: spaces.Space,
+    history_columns: str,
+    action_space_type: type[spaces.Space] = spaces.Box,
+) -> None:
     """Raise a clear error for spaces the recurrent off-policy networks do not support."""
-    if not isinstance(action_space, spaces.Box):
-        hint = " For discrete actions use RecurrentSACD (SAC-Discrete)." if isinstance(action_space, spaces.Discrete) else ""
-        raise ValueError(f"{algorithm} needs a continuous Box action space, got {action_space}.{hint}")
+    if not isinstance(action_space, action_space_type):
+        kind, hint = _ACTION_SPACE_HINTS[action_space_type]
+        raise ValueError(f"{algorithm} needs {kind} action space, got {action_space}. {hint}")
     if not (isinstance(observation_space, spaces.Box) and len(observation_space.shape) == 1):
         raise ValueError(
             f"{algorithm} supports flat Box observation spaces for now, got {observation_space}: flatten "
@@ -76,6 +88,8 @@ class RecurrentOffPolicyPolicy(BasePolicy):
     critic: RecurrentCritic
     critic_target: RecurrentCritic
     has_actor_target = False
+    #: the action space this policy acts in
+    action_space_type: type[spaces.Space] = spaces.Box
     #: RNN type when ``rnn_type`` is not given (the ``MlpGruPolicy`` aliases set ``"gru"``)
     default_rnn_type = "lstm"
 
@@ -113,7 +127,7 @@ class RecurrentOffPolicyPolicy(BasePolicy):
                 f"history_inputs={history_inputs!r} reads {sorted(missing)}, which the observations do not carry "
                 f"(history_columns={self.history_columns!r}): wrap the env with HistoryWrapper(env, {history_inputs!r})."
             )
-        check_spaces(type(self).__name__, observation_space, action_space, self.history_columns)
+        check_spaces(type(self).__name__, observation_space, action_space, self.history_columns, self.action_space_type)
         if net_arch is None:
             net_arch = [256, 256]
         self.net_arch = net_arch
@@ -124,7 +138,8 @@ class RecurrentOffPolicyPolicy(BasePolicy):
         self.shared_encoder = shared_encoder
         self.n_critics = n_critics
         self.obs_dim = observation_space.shape[0] - len(self.history_columns)
-        self.action_dim = int(np.prod(action_space.shape))
+        # size of the action vectors the networks read: the action itself, or a one-hot of a discrete action
+        self.action_dim = int(action_space.n) if isinstance(action_space, spaces.Discrete) else int(np.prod(action_space.shape))
         self._build(lr_schedule)
 
     # ------------------------------------------------------------------------------ building
@@ -136,11 +151,14 @@ class RecurrentOffPolicyPolicy(BasePolicy):
     def make_actor(self, encoder: HistoryEncoder) -> RecurrentNetwork:
         raise NotImplementedError
 
+    def make_critic(self, encoder: HistoryEncoder) -> RecurrentCritic:
+        return RecurrentCritic(encoder, self.obs_dim, self.action_dim, self.qf_arch, self.n_critics)
+
     def _build(self, lr_schedule: Schedule) -> None:
         actor_encoder = self.make_encoder()
         critic_encoder = actor_encoder if self.shared_encoder else self.make_encoder()
         self.actor = self.make_actor(actor_encoder)
-        self.critic = RecurrentCritic(critic_encoder, self.obs_dim, self.action_dim, self.qf_arch, self.n_critics)
+        self.critic = self.make_critic(critic_encoder)
         # one deepcopy keeps a shared encoder shared between the targets too
         targets = copy.deepcopy(nn.ModuleList([self.actor, self.critic]))
         if self.has_actor_target:
@@ -238,10 +256,22 @@ class RecurrentOffPolicyPolicy(BasePolicy):
             hidden, prev_action = reset_state(hidden, prev_action, starts)
         with th.no_grad():
             actions, hidden = self.step(obs_tensor.float(), hidden, prev_action, deterministic)
-        scaled = actions.cpu().numpy()
+        buffer_actions = actions.cpu().numpy()
         hidden_arrays = tuple(h.cpu().numpy() for h in (hidden if isinstance(hidden, tuple) else (hidden,)))
-        unscaled = self.unscale_action(scaled).reshape((-1, *self.action_space.shape))
-        return (unscaled if vectorized else unscaled[0]), (*hidden_arrays, scaled)
+        env_actions = self.to_env_action(buffer_actions)
+        return (env_actions if vectorized else env_actions[0]), (*hidden_arrays, self.action_vector(buffer_actions))
+
+    def to_env_action(self, buffer_actions: np.ndarray) -> np.ndarray:
+        """Actions as the env takes them, from actions as the buffer stores them (in [-1, 1] for a Box)."""
+        if isinstance(self.action_space, spaces.Box):
+            return self.unscale_action(buffer_actions).reshape((-1, *self.action_space.shape))
+        return buffer_actions.reshape(-1)
+
+    def action_vector(self, buffer_actions: np.ndarray) -> np.ndarray:
+        """The previous-action input the encoder reads: the action itself, or a one-hot of a discrete action."""
+        if isinstance(self.action_space, spaces.Discrete):
+            return np.eye(self.action_dim, dtype=np.float32)[np.asarray(buffer_actions, dtype=np.int64).reshape(-1)]
+        return np.asarray(buffer_actions, dtype=np.float32)
 
     def _predict(self, observation: PyTorchObs, deterministic: bool = False) -> th.Tensor:
         """Stateless action from a zero state (SB3's interface; use ``predict`` with ``state`` to act)."""

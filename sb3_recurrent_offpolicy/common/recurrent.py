@@ -175,3 +175,35 @@ class SquashedGaussianActor(RecurrentNetwork):
     def act(self, memory: th.Tensor, observations: th.Tensor, deterministic: bool = False) -> th.Tensor:
         """Actions in [-1, 1]: the mean's tanh if deterministic, else a sample."""
         return self.act_with_log_prob(memory, observations, deterministic)[0]
+
+
+class CategoricalActor(RecurrentNetwork):
+    """SAC-Discrete actor: a softmax policy ``pi(.|h_t) = softmax(MLP(h_t, o_t))``."""
+
+    def __init__(self, encoder: HistoryEncoder, obs_dim: int, n_actions: int, net_arch: list[int], shortcut_dim: int = 32) -> None:
+        super().__init__(encoder, obs_dim, shortcut_dim)
+        self.head = mlp(encoder.hidden_size + shortcut_dim, net_arch, n_actions)
+
+    def log_probs(self, memory: th.Tensor, observations: th.Tensor) -> th.Tensor:
+        """``log pi(a | h_t)`` for every action, ``(B, T, n_actions)``."""
+        return F.log_softmax(self.head(self.head_input(memory, observations)), dim=-1)
+
+    def act(self, memory: th.Tensor, observations: th.Tensor, deterministic: bool = False) -> th.Tensor:
+        """Action indices: the most likely action if deterministic, else a sample."""
+        log_probs = self.log_probs(memory, observations)
+        if deterministic:
+            return log_probs.argmax(dim=-1)
+        return th.distributions.Categorical(logits=log_probs).sample()
+
+
+class DiscreteCritic(RecurrentNetwork):
+    """``n_critics`` heads giving ``Q_i(h_t, a)`` for every action at once (the action is not an input)."""
+
+    def __init__(self, encoder: HistoryEncoder, obs_dim: int, n_actions: int, net_arch: list[int], n_critics: int = 2, shortcut_dim: int = 32) -> None:
+        super().__init__(encoder, obs_dim, shortcut_dim)
+        self.q_heads = nn.ModuleList(mlp(encoder.hidden_size + shortcut_dim, net_arch, n_actions) for _ in range(n_critics))
+
+    def q_values(self, memory: th.Tensor, observations: th.Tensor) -> list[th.Tensor]:
+        """Every head's ``Q(h_t, .)``, each ``(B, T, n_actions)``."""
+        x = self.head_input(memory, observations)
+        return [head(x) for head in self.q_heads]

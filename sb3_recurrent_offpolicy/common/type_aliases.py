@@ -24,9 +24,9 @@ class SequenceBatch(NamedTuple):
 
     #: ``(B, T + 1, obs_dim)``: o_0 .. o_T, already normalised if a VecNormalize is given
     observations: th.Tensor
-    #: ``(B, T + 1, action_dim)``: a_{-1} .. a_{T-1}
+    #: ``(B, T + 1, action_dim)``: a_{-1} .. a_{T-1} (one-hot for a Discrete action space)
     prev_actions: th.Tensor
-    #: ``(B, T, action_dim)``: a_0 .. a_{T-1} (a view of ``prev_actions[:, 1:]``)
+    #: ``(B, T, action_dim)``: a_0 .. a_{T-1} (a view of ``prev_actions[:, 1:]``); ``(B, T)`` indices for Discrete
     actions: th.Tensor
     #: ``(B, T)``: r_0 .. r_{T-1}
     rewards: th.Tensor

@@ -199,10 +199,7 @@ class RecurrentSAC(RecurrentOffPolicyAlgorithm):
             if self._n_updates % self.target_update_interval == 0:
                 polyak_update(self._critic_params, self._critic_target_params, self.tau)
 
-        self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
-        for key, values in logs.items():
-            if values:
-                self.logger.record(f"train/{key}", float(np.mean(values)))
+        self._record_train_logs(logs)
 
     def learn(
         self: SelfRecurrentSAC,

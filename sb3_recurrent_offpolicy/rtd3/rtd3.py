@@ -173,10 +173,7 @@ class RecurrentTD3(RecurrentOffPolicyAlgorithm):
                 logs["actor_loss"].append(actor_loss.item())
                 polyak_update(self._online_params, self._target_params, self.tau)
 
-        self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
-        for key, values in logs.items():
-            if values:
-                self.logger.record(f"train/{key}", float(np.mean(values)))
+        self._record_train_logs(logs)
 
     def learn(
         self: SelfRecurrentTD3,

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import functools
 import importlib
+import warnings
 from pathlib import Path
 from types import ModuleType
 
@@ -23,16 +24,20 @@ OPTIONAL = frozenset({"rsacd"})
 
 @functools.cache
 def available_algorithms() -> dict[str, type]:
-    """The algorithm classes this package provides, by rl-zoo3 name."""
+    """The algorithm classes this package provides, by rl-zoo3 name.
+
+    An optional algorithm whose module does not exist is skipped silently; one whose module fails
+    to import is skipped with a warning, so that it never takes the others down with it.
+    """
     found = {}
     for name, (module_name, class_name) in ALGORITHMS.items():
         try:
-            module = importlib.import_module(module_name)
-        except ModuleNotFoundError as error:
-            if name in OPTIONAL and error.name == module_name:
-                continue
-            raise
-        found[name] = getattr(module, class_name)
+            found[name] = getattr(importlib.import_module(module_name), class_name)
+        except (ImportError, AttributeError) as error:
+            if name not in OPTIONAL:
+                raise
+            if not (isinstance(error, ModuleNotFoundError) and error.name == module_name):
+                warnings.warn(f"rl-zoo3 algorithm {name!r} not registered: {module_name}.{class_name}: {error!r}", RuntimeWarning)
     return found
 
 

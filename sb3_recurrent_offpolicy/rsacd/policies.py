@@ -1,0 +1,34 @@
+"""Policies of RecurrentSACD: a softmax recurrent actor and recurrent critics with one output per action."""
+
+from gymnasium import spaces
+
+from sb3_recurrent_offpolicy.common.policies import RecurrentOffPolicyPolicy
+from sb3_recurrent_offpolicy.common.recurrent import CategoricalActor, DiscreteCritic, HistoryEncoder
+
+
+class RecurrentSACDPolicy(RecurrentOffPolicyPolicy):
+    """SAC-Discrete policy with recurrent actor and critic (see :class:`RecurrentOffPolicyPolicy` for the parameters).
+
+    The previous action enters the encoders one-hot encoded.
+    """
+
+    actor: CategoricalActor
+    critic: DiscreteCritic  # type: ignore[assignment]
+    critic_target: DiscreteCritic  # type: ignore[assignment]
+    action_space_type = spaces.Discrete
+
+    def make_actor(self, encoder: HistoryEncoder) -> CategoricalActor:
+        return CategoricalActor(encoder, self.obs_dim, self.action_dim, self.pi_arch)
+
+    def make_critic(self, encoder: HistoryEncoder) -> DiscreteCritic:  # type: ignore[override]
+        return DiscreteCritic(encoder, self.obs_dim, self.action_dim, self.qf_arch, self.n_critics)
+
+
+#: LSTM encoders (the default).
+MlpLstmPolicy = RecurrentSACDPolicy
+
+
+class MlpGruPolicy(RecurrentSACDPolicy):
+    """:class:`RecurrentSACDPolicy` with GRU encoders."""
+
+    default_rnn_type = "gru"
