@@ -3,7 +3,7 @@
 Writes ``<out>/<algo>_<env>_s<seed>/evaluations.npz`` (SB3's EvalCallback format: deterministic
 returns of ``--eval-episodes`` episodes) and ``time.txt`` (wall seconds).
 
-usage: python benchmarks/learning.py --algo rtd3 --env PendulumV-v0 --seed 0 [--steps 20000] [--out benchmarks/results/pendulum]
+usage: python benchmarks/learning.py --algo rtd3 --env PendulumV-v0 --seed 0 [--steps 20000] [--out DIR]
 Algorithms: rtd3, rsac (recurrent, CPU-sized config below), td3, sac (SB3's MlpPolicy, same gamma/lr/budget).
 """
 
@@ -68,7 +68,9 @@ def main() -> None:
     if hasattr(model, "wrap_history"):
         eval_env = model.wrap_history(eval_env)
     eval_env.reset(seed=10_000 + args.seed)
-    callback = EvalCallback(eval_env, eval_freq=args.eval_freq, n_eval_episodes=args.eval_episodes, log_path=run_dir, verbose=0)
+    callback = EvalCallback(
+        eval_env, eval_freq=args.eval_freq, n_eval_episodes=args.eval_episodes, log_path=run_dir, verbose=0
+    )
     start = time.time()
     model.learn(args.steps, callback=callback)
     with open(os.path.join(run_dir, "time.txt"), "w") as f:

@@ -23,7 +23,9 @@ def fill(buffer, obs_dim: int, action_dim: int, episode_length: int, n_steps: in
     for t in range(n_steps):
         next_obs = np.random.randn(1, obs_dim).astype(np.float32)
         done = np.array([(t + 1) % episode_length == 0])
-        buffer.add(obs, next_obs, np.zeros((1, action_dim), np.float32), np.zeros(1), done, [{"TimeLimit.truncated": bool(done[0])}])
+        buffer.add(
+            obs, next_obs, np.zeros((1, action_dim), np.float32), np.zeros(1), done, [{"TimeLimit.truncated": bool(done[0])}]
+        )
         obs = np.random.randn(1, obs_dim).astype(np.float32) if done[0] else next_obs
 
 
@@ -31,7 +33,10 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--size", type=int, default=200_000)
     args = parser.parse_args()
-    print("| observation (float32) | action | episode length | floor B | SequenceReplayBuffer B | ratio | SB3 ReplayBuffer B | SB3 ratio |")
+    print(
+        "| obs dim (float32) | action dim | episode length | floor B | SequenceReplayBuffer B | ratio "
+        "| SB3 ReplayBuffer B | ratio |"
+    )
     print("|---|---|---|---|---|---|---|---|")
     for obs_dim, action_dim, length in [(1, 1, 200), (2, 1, 200), (6, 3, 1000), (11, 3, 1000), (6, 3, 64), (6, 3, 10)]:
         obs_space = spaces.Box(-np.inf, np.inf, (obs_dim,), np.float32)
@@ -39,10 +44,15 @@ def main() -> None:
         seq = SequenceReplayBuffer(args.size, obs_space, act_space, "cpu")
         fill(seq, obs_dim, action_dim, length, int(args.size * 1.5))
         sb3 = ReplayBuffer(args.size, obs_space, act_space, "cpu")
-        sb3_bytes = sum(getattr(sb3, k).nbytes for k in ("observations", "next_observations", "actions", "rewards", "dones", "timeouts"))
+        sb3_bytes = sum(
+            getattr(sb3, k).nbytes for k in ("observations", "next_observations", "actions", "rewards", "dones", "timeouts")
+        )
         floor = obs_dim * 4 + action_dim * 4 + 4 + 1
         ours, theirs = seq.bytes_per_transition(), sb3_bytes / args.size
-        print(f"| {obs_dim} | {action_dim} | {length} | {floor} | {ours:.2f} | {ours / floor:.3f} | {theirs:.1f} | {theirs / floor:.2f} |")
+        print(
+            f"| {obs_dim} | {action_dim} | {length} | {floor} | {ours:.2f} | {ours / floor:.3f} "
+            f"| {theirs:.1f} | {theirs / floor:.2f} |"
+        )
 
 
 if __name__ == "__main__":

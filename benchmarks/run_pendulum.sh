@@ -1,20 +1,15 @@
 #!/usr/bin/env bash
-# The Pendulum learning benchmark of docs/benchmarks.md: recurrent agents on PendulumV/P (3 seeds), SB3's
-# Markovian TD3/SAC on the same envs and on the full-state oracle, same budgets; two runs at a time.
-# usage: bash benchmarks/run_pendulum.sh [out_dir]
+# The Pendulum learning benchmark of docs/benchmarks.md, two runs at a time: the recurrent agents
+# on PendulumV (3 seeds, 20k steps), SB3's Markovian TD3/SAC on the same env and on the full-state
+# oracle (same budget), then PendulumP (3 seeds, 10k steps) with its SB3 baselines.
+# usage: bash benchmarks/run_pendulum.sh [out_dir] [first_seed]
 set -euo pipefail
 out=${1:-benchmarks/results/pendulum}
+first=${2:-0}
 jobs=()
-for env_steps in "PendulumV-v0 20000" "PendulumP-v0 15000"; do
-  set -- $env_steps
-  for seed in 0 1 2; do
-    for algo in rtd3 rsac; do jobs+=("$algo $1 $seed $2"); done
-  done
+for seed in $(seq "$first" 2); do for algo in rtd3 rsac; do jobs+=("$algo PendulumV-v0 $seed 20000"); done; done
+for env in PendulumV-v0 PendulumOracle-v0; do
+  for seed in 0 1 2; do for algo in td3 sac; do jobs+=("$algo $env $seed 20000"); done; done
 done
-for env_steps in "PendulumV-v0 20000" "PendulumP-v0 15000" "PendulumOracle-v0 20000"; do
-  set -- $env_steps
-  for seed in 0 1 2; do
-    for algo in td3 sac; do jobs+=("$algo $1 $seed $2"); done
-  done
-done
+for seed in 0 1 2; do for algo in rtd3 rsac td3 sac; do jobs+=("$algo PendulumP-v0 $seed 10000"); done; done
 printf '%s\n' "${jobs[@]}" | xargs -P 2 -L 1 bash -c 'python benchmarks/learning.py --algo $0 --env $1 --seed $2 --steps $3 --out '"$out"

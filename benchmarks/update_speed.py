@@ -56,7 +56,9 @@ def project_rate(algo: str, rnn: str, batch: int, length: int, steps: int, devic
 def floor_rate(path: str, rnn: str, batch: int, length: int, steps: int) -> float:
     out = subprocess.run(
         [sys.executable, path, "--rnn", rnn, "--batch", str(batch), "--len", str(length), "--steps", str(steps)],
-        capture_output=True, text=True, check=True,
+        capture_output=True,
+        text=True,
+        check=True,
     ).stdout
     return float(re.search(r"updates_per_s=([0-9.]+)", out).group(1))
 
@@ -83,7 +85,9 @@ def main() -> None:
         med = {k: float(np.median(v)) for k, v in rates.items() if v}
         line = " | ".join(f"{k} {v:.2f}/s" for k, v in med.items())
         if "floor" in med:
-            line += f" | rtd3/floor {med['rtd3'] / med['floor']:.2f} | rtd3(delay 2)/floor {med['rtd3_delay2'] / med['floor']:.2f}"
+            line += (
+                f" | rtd3/floor {med['rtd3'] / med['floor']:.2f} | rtd3(delay 2)/floor {med['rtd3_delay2'] / med['floor']:.2f}"
+            )
         print(f"{rnn}: {line}", flush=True)
         print(f"{rnn} raw: {rates}", flush=True)
 

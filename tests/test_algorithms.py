@@ -14,9 +14,9 @@ from stable_baselines3.common.callbacks import EvalCallback
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.evaluation import evaluate_policy
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
+from toy_envs import CueEnv
 
 from sb3_recurrent_offpolicy import HistoryWrapper, RecurrentSAC, RecurrentSACD, RecurrentTD3
-from toy_envs import CueEnv
 
 ALGOS = [RecurrentTD3, RecurrentSAC, RecurrentSACD]
 HISTORIES = ["o", "oa", "or", "oar", "oard"]
@@ -59,7 +59,13 @@ def test_learn_every_variant(algo, rnn, history):
     assert model.replay_buffer.observations.shape[-1] == 2  # history columns are never stored
     model.train(gradient_steps=2, batch_size=4)
     logged = model.logger.name_to_value
-    for key in ("train/critic_loss", "train/actor_loss", "train/q_values", "train/critic_rnn_grad_norm", "train/actor_rnn_grad_norm"):
+    for key in (
+        "train/critic_loss",
+        "train/actor_loss",
+        "train/q_values",
+        "train/critic_rnn_grad_norm",
+        "train/actor_rnn_grad_norm",
+    ):
         assert np.isfinite(logged[key]), key
     if algo is not RecurrentTD3:
         assert logged["train/ent_coef"] > 0
@@ -68,7 +74,11 @@ def test_learn_every_variant(algo, rnn, history):
 @pytest.mark.parametrize("algo", ALGOS)
 def test_acting_sees_what_training_sees(algo):
     """Stepping predict() through an episode gives the actions of one RNN pass over its buffer window."""
-    model = algo("MlpLstmPolicy", cue_env(algo, horizon=12), **tiny(learning_starts=1000, context_length=-1, policy_kwargs=dict(history_inputs="oard")))
+    model = algo(
+        "MlpLstmPolicy",
+        cue_env(algo, horizon=12),
+        **tiny(learning_starts=1000, context_length=-1, policy_kwargs=dict(history_inputs="oard")),
+    )
     model.learn(12)  # one episode of random actions, stored
     batch = model.replay_buffer.sample(1, context_length=-1)
     obs, prev_actions = batch.observations, batch.prev_actions  # o_0..o_12, a_{-1}..a_11
@@ -173,7 +183,9 @@ def test_evaluate_policy_and_eval_callback():
 
 @pytest.mark.parametrize("vec_env_cls", [DummyVecEnv, SubprocVecEnv])
 def test_two_envs(vec_env_cls):
-    env = make_vec_env(CueEnv, n_envs=2, vec_env_cls=vec_env_cls, wrapper_class=HistoryWrapper, wrapper_kwargs=dict(history_inputs="oar"))
+    env = make_vec_env(
+        CueEnv, n_envs=2, vec_env_cls=vec_env_cls, wrapper_class=HistoryWrapper, wrapper_kwargs=dict(history_inputs="oar")
+    )
     model = RecurrentTD3("MlpLstmPolicy", env, **tiny(policy_kwargs=dict(history_inputs="oar")))
     model.learn(60)
     assert model.replay_buffer.size() == 60
@@ -228,7 +240,12 @@ def test_bad_input_errors():
     with pytest.raises(ValueError, match="Discrete action space.*use RecurrentSAC"):
         RecurrentSACD("MlpLstmPolicy", CueEnv())
     with pytest.raises(ValueError, match="flat Box observation"):
-        RecurrentSAC("MlpLstmPolicy", gym.wrappers.TransformObservation(CueEnv(), lambda o: {"x": o}, gym.spaces.Dict({"x": CueEnv().observation_space})))
+        RecurrentSAC(
+            "MlpLstmPolicy",
+            gym.wrappers.TransformObservation(
+                CueEnv(), lambda o: {"x": o}, gym.spaces.Dict({"x": CueEnv().observation_space})
+            ),
+        )
     for bad in (0, -2):
         with pytest.raises(ValueError, match="context_length"):
             RecurrentTD3("MlpLstmPolicy", CueEnv(), context_length=bad)
@@ -250,7 +267,8 @@ def test_bad_input_errors():
 
 
 def test_import_is_light():
-    code = "import sys, sb3_recurrent_offpolicy; print(any(m in sys.modules for m in ('rl_zoo3', 'optuna', 'pybullet', 'mujoco')))"
+    heavy = "('rl_zoo3', 'optuna', 'pybullet', 'mujoco')"
+    code = f"import sys, sb3_recurrent_offpolicy; print(any(m in sys.modules for m in {heavy}))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "False"
 

@@ -72,7 +72,9 @@ class NaiveReference:
                     out[float(ep.obs[start][0])] = dict(
                         obs=np.stack(ep.obs[start : start + steps + 1]),
                         prev_actions=np.stack([prev_action] + ep.actions[start : start + steps]),
-                        prev_rewards=np.array([ep.rewards[start - 1] if start > 0 else 0.0] + ep.rewards[start : start + steps]),
+                        prev_rewards=np.array(
+                            [ep.rewards[start - 1] if start > 0 else 0.0] + ep.rewards[start : start + steps]
+                        ),
                         terminated=np.array(ep.terminated[start : start + steps], dtype=np.float32),
                         steps=steps,
                     )
@@ -83,7 +85,9 @@ def fill(ops, n_envs: int, slots: int, context_length: int, history_columns: str
     """Drive a buffer and the reference with the same steps; observation 0 is a unique id."""
     obs_space = spaces.Box(-np.inf, np.inf, (2 + len(history_columns),), np.float32)
     act_space = spaces.Box(-1, 1, (2,), np.float32)
-    buf = SequenceReplayBuffer(slots * n_envs, obs_space, act_space, "cpu", n_envs, context_length=context_length, history_columns=history_columns)
+    buf = SequenceReplayBuffer(
+        slots * n_envs, obs_space, act_space, "cpu", n_envs, context_length=context_length, history_columns=history_columns
+    )
     ref = NaiveReference(n_envs, slots)
     counter = iter(range(1, 10**9))
     current = np.array([[next(counter), col] for col in range(n_envs)], dtype=np.float32)
@@ -99,7 +103,16 @@ def fill(ops, n_envs: int, slots: int, context_length: int, history_columns: str
         infos = [{"TimeLimit.truncated": bool(t)} for t in truncs]
         buf.add(obs, next_obs, actions, rewards, dones, infos)
         for col in range(n_envs):
-            ref.add(col, obs[col], next_obs[col], actions[col], float(rewards[col]), bool(dones[col] and not truncs[col]), bool(dones[col]), bool(reset[col]))
+            ref.add(
+                col,
+                obs[col],
+                next_obs[col],
+                actions[col],
+                float(rewards[col]),
+                bool(dones[col] and not truncs[col]),
+                bool(dones[col]),
+                bool(reset[col]),
+            )
         current = next_obs.copy()
         current[dones, 0] = [next(counter) for _ in range(dones.sum())]  # the next episode's first observation
     return buf, ref
@@ -112,7 +125,9 @@ def all_windows(buf: SequenceReplayBuffer, context_length: int):
     offset = np.concatenate([np.arange(n) for n in n_starts]) if len(n_starts) else np.zeros(0, dtype=np.int64)
     if len(episode) == 0:
         return None
-    return buf._get_windows(starts[episode] + offset, columns[episode], lengths[episode] - offset, offset == 0, context_length, None)
+    return buf._get_windows(
+        starts[episode] + offset, columns[episode], lengths[episode] - offset, offset == 0, context_length, None
+    )
 
 
 def check_against_reference(batch, ref_windows: dict, history_columns: str = "") -> None:
@@ -178,14 +193,23 @@ def test_sampling_is_uniform_over_valid_starts():
 def test_reward_and_done_bit_columns_are_rebuilt():
     """The HistoryWrapper columns are stripped on storage and rebuilt, aligned, on sampling."""
     obs_space = spaces.Box(-np.inf, np.inf, (4,), np.float32)  # 2 obs + r + d
-    buf = SequenceReplayBuffer(100, obs_space, spaces.Box(-1, 1, (1,), np.float32), "cpu", 1, context_length=-1, history_columns="rd")
+    buf = SequenceReplayBuffer(
+        100, obs_space, spaces.Box(-1, 1, (1,), np.float32), "cpu", 1, context_length=-1, history_columns="rd"
+    )
     rewards = [0.5, -1.0, 2.0, 3.0]
     inner_done = [False, True, False, False]  # d_t reported by step t
     observations = [np.array([1.0, 0.0, 0.0, 0.0], np.float32)]
     for t, r in enumerate(rewards):
         observations.append(np.array([t + 2.0, 0.0, r, float(inner_done[t])], np.float32))
     for t in range(len(rewards)):
-        buf.add(observations[t][None], observations[t + 1][None], np.zeros((1, 1)), np.array([rewards[t]]), np.array([t == 3]), [{}])
+        buf.add(
+            observations[t][None],
+            observations[t + 1][None],
+            np.zeros((1, 1)),
+            np.array([rewards[t]]),
+            np.array([t == 3]),
+            [{}],
+        )
     batch = buf.sample(1)
     np.testing.assert_array_equal(batch.observations[0].numpy(), np.stack(observations))
     assert buf.observations.shape[-1] == 2 and buf.done_bits.dtype == np.uint8  # nothing stored twice

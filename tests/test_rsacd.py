@@ -4,10 +4,10 @@ import math
 
 import numpy as np
 import torch as th
+from toy_envs import CueEnv
 
 from sb3_recurrent_offpolicy import RecurrentSACD
 from sb3_recurrent_offpolicy.rsacd.rsacd import actor_loss_discrete, entropy_coef_loss_discrete, soft_value
-from toy_envs import CueEnv
 
 
 def test_soft_value_by_hand():
@@ -36,8 +36,14 @@ def test_actor_and_entropy_losses_by_hand():
 
 
 def test_previous_actions_are_one_hot_and_zero_at_episode_start():
-    model = RecurrentSACD("MlpLstmPolicy", CueEnv(discrete=True, horizon=6), learning_starts=100, batch_size=4, context_length=-1,
-                          policy_kwargs=dict(rnn_hidden_size=8, net_arch=[8]))
+    model = RecurrentSACD(
+        "MlpLstmPolicy",
+        CueEnv(discrete=True, horizon=6),
+        learning_starts=100,
+        batch_size=4,
+        context_length=-1,
+        policy_kwargs=dict(rnn_hidden_size=8, net_arch=[8]),
+    )
     model.learn(12)
     batch = model.replay_buffer.sample(4, context_length=-1)
     assert batch.actions.dtype == th.int64 and batch.actions.shape == (4, 6)

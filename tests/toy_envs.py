@@ -17,7 +17,12 @@ class CueEnv(gym.Env):
     """
 
     def __init__(
-        self, horizon: int = 12, inner_length: int = 4, terminate_at: int | None = None, obs_dim: int = 2, discrete: bool = False
+        self,
+        horizon: int = 12,
+        inner_length: int = 4,
+        terminate_at: int | None = None,
+        obs_dim: int = 2,
+        discrete: bool = False,
     ) -> None:
         self.observation_space = spaces.Box(-1.0, 1.0, (obs_dim,), np.float32)
         self.action_space = spaces.Discrete(2) if discrete else spaces.Box(-2.0, 2.0, (1,), np.float32)

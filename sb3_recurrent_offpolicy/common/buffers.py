@@ -27,8 +27,10 @@ FULL_EPISODE = -1
 
 def check_context_length(context_length: int) -> int:
     """Validate a context length: a positive window length, or ``-1`` for whole episodes."""
-    if not isinstance(context_length, (int, np.integer)) or isinstance(context_length, bool) or (
-        context_length < 1 and context_length != FULL_EPISODE
+    if (
+        not isinstance(context_length, (int, np.integer))
+        or isinstance(context_length, bool)
+        or (context_length < 1 and context_length != FULL_EPISODE)
     ):
         raise ValueError(
             f"context_length={context_length!r} is invalid: use a positive number of steps per training "
@@ -167,7 +169,9 @@ class SequenceReplayBuffer(ReplayBuffer):
         self.obs_dtype = observation_space.dtype
         self.discrete = isinstance(action_space, spaces.Discrete)
         # a discrete action takes the smallest unsigned integer type that holds it
-        self.action_dtype = np.min_scalar_type(action_space.n - 1) if self.discrete else self._maybe_cast_dtype(action_space.dtype)
+        self.action_dtype = (
+            np.min_scalar_type(action_space.n - 1) if self.discrete else self._maybe_cast_dtype(action_space.dtype)
+        )
         self._allocated = False
         self.reset()
 
@@ -235,7 +239,17 @@ class SequenceReplayBuffer(ReplayBuffer):
         done = np.asarray(done, dtype=bool).reshape(self.n_envs)
         terminated = done & ~self._timeouts(infos, done)
         for col in range(self.n_envs):
-            self._add_to_column(col, obs[col], next_obs[col], action[col], reward[col], bool(done[col]), terminated[col], extra[col], next_extra[col])
+            self._add_to_column(
+                col,
+                obs[col],
+                next_obs[col],
+                action[col],
+                reward[col],
+                bool(done[col]),
+                terminated[col],
+                extra[col],
+                next_extra[col],
+            )
         self.full = self.full or max(self._head) >= self.buffer_size
         self.pos = self._head[0] % self.buffer_size
 
@@ -314,9 +328,7 @@ class SequenceReplayBuffer(ReplayBuffer):
             n_window_starts(lengths_, np.concatenate(closed), context_length),
         )
 
-    def sample(
-        self, batch_size: int, env: VecNormalize | None = None, context_length: int | None = None
-    ) -> SequenceBatch:  # type: ignore[override]
+    def sample(self, batch_size: int, env: VecNormalize | None = None, context_length: int | None = None) -> SequenceBatch:  # type: ignore[override]
         """Sample ``batch_size`` windows uniformly over the valid window starts of all environments.
 
         :param batch_size: number of windows
@@ -336,7 +348,9 @@ class SequenceReplayBuffer(ReplayBuffer):
         ends = np.cumsum(n_starts)
         episode = np.searchsorted(ends, draws, side="right")
         offset = draws - (ends[episode] - n_starts[episode])
-        return self._get_windows(starts[episode] + offset, columns[episode], lengths[episode] - offset, offset == 0, context_length, env)
+        return self._get_windows(
+            starts[episode] + offset, columns[episode], lengths[episode] - offset, offset == 0, context_length, env
+        )
 
     def _get_windows(
         self,

@@ -16,7 +16,6 @@ from sb3_recurrent_offpolicy.common.history import DEFAULT_HISTORY_INPUTS, Histo
 from sb3_recurrent_offpolicy.common.recurrent import HistoryEncoder, RecurrentCritic, RecurrentNetwork, check_rnn_type
 from sb3_recurrent_offpolicy.common.type_aliases import PolicyState, RNNHidden
 
-
 _ACTION_SPACE_HINTS = {
     spaces.Box: ("a continuous Box", "For discrete actions use RecurrentSACD (SAC-Discrete)."),
     spaces.Discrete: ("a Discrete", "For continuous actions use RecurrentSAC or RecurrentTD3."),
@@ -134,18 +133,28 @@ class RecurrentOffPolicyPolicy(BasePolicy):
         self.pi_arch, self.qf_arch = (net_arch["pi"], net_arch["qf"]) if isinstance(net_arch, dict) else (net_arch, net_arch)
         self.rnn_type = check_rnn_type(rnn_type or self.default_rnn_type)
         self.rnn_hidden_size = rnn_hidden_size
-        self.embed_dims = dict(obs_embed_dim=obs_embed_dim, action_embed_dim=action_embed_dim, reward_embed_dim=reward_embed_dim)
+        self.embed_dims = dict(
+            obs_embed_dim=obs_embed_dim, action_embed_dim=action_embed_dim, reward_embed_dim=reward_embed_dim
+        )
         self.shared_encoder = shared_encoder
         self.n_critics = n_critics
         self.obs_dim = observation_space.shape[0] - len(self.history_columns)
         # size of the action vectors the networks read: the action itself, or a one-hot of a discrete action
-        self.action_dim = int(action_space.n) if isinstance(action_space, spaces.Discrete) else int(np.prod(action_space.shape))
+        self.action_dim = (
+            int(action_space.n) if isinstance(action_space, spaces.Discrete) else int(np.prod(action_space.shape))
+        )
         self._build(lr_schedule)
 
     # ------------------------------------------------------------------------------ building
     def make_encoder(self) -> HistoryEncoder:
         return HistoryEncoder(
-            self.obs_dim, self.action_dim, self.history, self.history_columns, self.rnn_type, self.rnn_hidden_size, **self.embed_dims
+            self.obs_dim,
+            self.action_dim,
+            self.history,
+            self.history_columns,
+            self.rnn_type,
+            self.rnn_hidden_size,
+            **self.embed_dims,
         )
 
     def make_actor(self, encoder: HistoryEncoder) -> RecurrentNetwork:

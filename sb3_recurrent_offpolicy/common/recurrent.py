@@ -73,7 +73,9 @@ class HistoryEncoder(nn.Module):
         self.obs_embed = nn.Linear(obs_dim, obs_embed_dim)
         self.action_embed = nn.Linear(action_dim, action_embed_dim) if history.action else None
         self.reward_embed = nn.Linear(len(self.read_columns), reward_embed_dim) if self.read_columns else None
-        input_size = obs_embed_dim + (action_embed_dim if history.action else 0) + (reward_embed_dim if self.read_columns else 0)
+        input_size = (
+            obs_embed_dim + (action_embed_dim if history.action else 0) + (reward_embed_dim if self.read_columns else 0)
+        )
         self.rnn = RNN_TYPES[rnn_type](input_size, hidden_size, batch_first=True)
         for name, param in self.rnn.named_parameters():
             if name.startswith("weight"):
@@ -122,7 +124,15 @@ class RecurrentNetwork(nn.Module):
 class RecurrentCritic(RecurrentNetwork):
     """``n_critics`` Q heads on one encoder: ``Q_i(h_t, a_t)``."""
 
-    def __init__(self, encoder: HistoryEncoder, obs_dim: int, action_dim: int, net_arch: list[int], n_critics: int = 2, shortcut_dim: int = 64) -> None:
+    def __init__(
+        self,
+        encoder: HistoryEncoder,
+        obs_dim: int,
+        action_dim: int,
+        net_arch: list[int],
+        n_critics: int = 2,
+        shortcut_dim: int = 64,
+    ) -> None:
         super().__init__(encoder, obs_dim + action_dim, shortcut_dim)
         self.q_heads = nn.ModuleList(mlp(encoder.hidden_size + shortcut_dim, net_arch, 1) for _ in range(n_critics))
 
@@ -139,7 +149,9 @@ class RecurrentCritic(RecurrentNetwork):
 class DeterministicActor(RecurrentNetwork):
     """TD3 actor: ``a_t = tanh(MLP(h_t, o_t))``."""
 
-    def __init__(self, encoder: HistoryEncoder, obs_dim: int, action_dim: int, net_arch: list[int], shortcut_dim: int = 32) -> None:
+    def __init__(
+        self, encoder: HistoryEncoder, obs_dim: int, action_dim: int, net_arch: list[int], shortcut_dim: int = 32
+    ) -> None:
         super().__init__(encoder, obs_dim, shortcut_dim)
         self.head = mlp(encoder.hidden_size + shortcut_dim, net_arch, action_dim)
 
@@ -154,14 +166,18 @@ class DeterministicActor(RecurrentNetwork):
 class SquashedGaussianActor(RecurrentNetwork):
     """SAC actor: ``a_t = tanh(u)``, ``u ~ N(mu(h_t, o_t), sigma(h_t, o_t))``, with its log-probability."""
 
-    def __init__(self, encoder: HistoryEncoder, obs_dim: int, action_dim: int, net_arch: list[int], shortcut_dim: int = 32) -> None:
+    def __init__(
+        self, encoder: HistoryEncoder, obs_dim: int, action_dim: int, net_arch: list[int], shortcut_dim: int = 32
+    ) -> None:
         super().__init__(encoder, obs_dim, shortcut_dim)
         self.latent = mlp(encoder.hidden_size + shortcut_dim, net_arch[:-1], net_arch[-1]) if net_arch else nn.Identity()
         latent_dim = net_arch[-1] if net_arch else encoder.hidden_size + shortcut_dim
         self.mu = nn.Linear(latent_dim, action_dim)
         self.log_std = nn.Linear(latent_dim, action_dim)
 
-    def act_with_log_prob(self, memory: th.Tensor, observations: th.Tensor, deterministic: bool = False) -> tuple[th.Tensor, th.Tensor]:
+    def act_with_log_prob(
+        self, memory: th.Tensor, observations: th.Tensor, deterministic: bool = False
+    ) -> tuple[th.Tensor, th.Tensor]:
         """Reparameterised actions in [-1, 1] and ``log pi(a_t | h_t)`` of shape ``(B, T)``."""
         latent = F.relu(self.latent(self.head_input(memory, observations)))
         mean, log_std = self.mu(latent), self.log_std(latent).clamp(LOG_STD_MIN, LOG_STD_MAX)
@@ -180,7 +196,9 @@ class SquashedGaussianActor(RecurrentNetwork):
 class CategoricalActor(RecurrentNetwork):
     """SAC-Discrete actor: a softmax policy ``pi(.|h_t) = softmax(MLP(h_t, o_t))``."""
 
-    def __init__(self, encoder: HistoryEncoder, obs_dim: int, n_actions: int, net_arch: list[int], shortcut_dim: int = 32) -> None:
+    def __init__(
+        self, encoder: HistoryEncoder, obs_dim: int, n_actions: int, net_arch: list[int], shortcut_dim: int = 32
+    ) -> None:
         super().__init__(encoder, obs_dim, shortcut_dim)
         self.head = mlp(encoder.hidden_size + shortcut_dim, net_arch, n_actions)
 
@@ -199,7 +217,15 @@ class CategoricalActor(RecurrentNetwork):
 class DiscreteCritic(RecurrentNetwork):
     """``n_critics`` heads giving ``Q_i(h_t, a)`` for every action at once (the action is not an input)."""
 
-    def __init__(self, encoder: HistoryEncoder, obs_dim: int, n_actions: int, net_arch: list[int], n_critics: int = 2, shortcut_dim: int = 32) -> None:
+    def __init__(
+        self,
+        encoder: HistoryEncoder,
+        obs_dim: int,
+        n_actions: int,
+        net_arch: list[int],
+        n_critics: int = 2,
+        shortcut_dim: int = 32,
+    ) -> None:
         super().__init__(encoder, obs_dim, shortcut_dim)
         self.q_heads = nn.ModuleList(mlp(encoder.hidden_size + shortcut_dim, net_arch, n_actions) for _ in range(n_critics))
 

@@ -1,12 +1,12 @@
 """Shared types of the recurrent off-policy algorithms."""
 
-from typing import NamedTuple, Union
+from typing import NamedTuple
 
 import numpy as np
 import torch as th
 
 #: Hidden state of one RNN: ``h`` for a GRU, ``(h, c)`` for an LSTM, each ``(1, batch, hidden)``.
-RNNHidden = Union[th.Tensor, tuple[th.Tensor, th.Tensor]]
+RNNHidden = th.Tensor | tuple[th.Tensor, th.Tensor]
 
 #: What ``predict`` takes and returns as ``state``: the RNN arrays (``(h,)`` or ``(h, c)``, each
 #: ``(1, n_envs, hidden)``) followed by the previous action ``(n_envs, action_dim)``.

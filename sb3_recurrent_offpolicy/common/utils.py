@@ -28,7 +28,11 @@ def grad_norm(module: nn.Module) -> float:
 
 
 def optimizer_step(
-    optimizer: th.optim.Optimizer, loss: th.Tensor, params: Iterable[th.Tensor], max_grad_norm: float | None, monitor: nn.Module
+    optimizer: th.optim.Optimizer,
+    loss: th.Tensor,
+    params: Iterable[th.Tensor],
+    max_grad_norm: float | None,
+    monitor: nn.Module,
 ) -> float:
     """``zero_grad``, backward, optional gradient-norm clipping, step; returns ``monitor``'s gradient norm before clipping."""
     optimizer.zero_grad(set_to_none=True)

@@ -124,7 +124,9 @@ class RecurrentSAC(RecurrentOffPolicyAlgorithm):
             self.target_entropy = float(self.target_entropy)
         if isinstance(self.ent_coef, str):
             if not self.ent_coef.startswith("auto"):
-                raise ValueError(f"ent_coef={self.ent_coef!r} is invalid: use a positive number, 'auto' or 'auto_<initial value>'")
+                raise ValueError(
+                    f"ent_coef={self.ent_coef!r} is invalid: use a positive number, 'auto' or 'auto_<initial value>'"
+                )
             init_value = float(self.ent_coef.split("_")[1]) if "_" in self.ent_coef else 1.0
             if init_value <= 0:
                 raise ValueError(f"The initial entropy coefficient must be positive, got {init_value}")
@@ -144,7 +146,15 @@ class RecurrentSAC(RecurrentOffPolicyAlgorithm):
         if self.ent_coef_optimizer is not None:
             optimizers.append(self.ent_coef_optimizer)
         self._update_learning_rate(optimizers)
-        keys = ("ent_coef", "ent_coef_loss", "critic_loss", "q_values", "critic_rnn_grad_norm", "actor_loss", "actor_rnn_grad_norm")
+        keys = (
+            "ent_coef",
+            "ent_coef_loss",
+            "critic_loss",
+            "q_values",
+            "critic_rnn_grad_norm",
+            "actor_loss",
+            "actor_rnn_grad_norm",
+        )
         logs: dict[str, list[float]] = {k: [] for k in keys}
 
         for _ in range(gradient_steps):
@@ -180,7 +190,9 @@ class RecurrentSAC(RecurrentOffPolicyAlgorithm):
             q_values = self.critic.q_values(critic_memory, obs_t, batch.actions)
             critic_loss = 0.5 * sum(masked_mean((q - target_q) ** 2, mask) for q in q_values)
             logs["critic_rnn_grad_norm"].append(
-                optimizer_step(self.critic.optimizer, critic_loss, self._critic_params, self.max_grad_norm, self.critic.encoder)
+                optimizer_step(
+                    self.critic.optimizer, critic_loss, self._critic_params, self.max_grad_norm, self.critic.encoder
+                )
             )
             logs["critic_loss"].append(critic_loss.item())
             logs["q_values"].append(masked_mean(q_values[0].detach(), mask).item())
@@ -192,7 +204,9 @@ class RecurrentSAC(RecurrentOffPolicyAlgorithm):
                 q_pi = th.stack(self.critic.q_values(critic_memory.detach(), obs_t, actions_pi[:, :-1])).min(dim=0).values
                 actor_loss = masked_mean(ent_coef * log_prob[:, :-1] - q_pi, mask)
                 logs["actor_rnn_grad_norm"].append(
-                    optimizer_step(self.actor.optimizer, actor_loss, self.actor.parameters(), self.max_grad_norm, self.actor.encoder)
+                    optimizer_step(
+                        self.actor.optimizer, actor_loss, self.actor.parameters(), self.max_grad_norm, self.actor.encoder
+                    )
                 )
             logs["actor_loss"].append(actor_loss.item())
 

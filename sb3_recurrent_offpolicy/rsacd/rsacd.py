@@ -28,7 +28,9 @@ def actor_loss_discrete(pi: th.Tensor, log_pi: th.Tensor, q: th.Tensor, ent_coef
     return masked_mean(-soft_value(pi, log_pi, q, ent_coef), mask)
 
 
-def entropy_coef_loss_discrete(log_ent_coef: th.Tensor, entropy: th.Tensor, target_entropy: float, mask: th.Tensor) -> th.Tensor:
+def entropy_coef_loss_discrete(
+    log_ent_coef: th.Tensor, entropy: th.Tensor, target_entropy: float, mask: th.Tensor
+) -> th.Tensor:
     """``masked_mean(log_alpha * (H(pi(.|h_t)) - target_entropy))``: alpha grows while the entropy is below target."""
     return masked_mean(log_ent_coef * (entropy - target_entropy).detach(), mask)
 
@@ -118,7 +120,16 @@ class RecurrentSACD(RecurrentSAC):
         if self.ent_coef_optimizer is not None:
             optimizers.append(self.ent_coef_optimizer)
         self._update_learning_rate(optimizers)
-        keys = ("ent_coef", "ent_coef_loss", "entropy", "critic_loss", "q_values", "critic_rnn_grad_norm", "actor_loss", "actor_rnn_grad_norm")
+        keys = (
+            "ent_coef",
+            "ent_coef_loss",
+            "entropy",
+            "critic_loss",
+            "q_values",
+            "critic_rnn_grad_norm",
+            "actor_loss",
+            "actor_rnn_grad_norm",
+        )
         logs: dict[str, list[float]] = {k: [] for k in keys}
 
         for _ in range(gradient_steps):
@@ -146,17 +157,24 @@ class RecurrentSACD(RecurrentSAC):
             logs["ent_coef"].append(ent_coef.item())
 
             with th.no_grad():
-                # y_t = r_t + gamma * (1 - terminated_t) * sum_a pi(a|h_{t+1}) [min_i Q'_i(h'_{t+1}, a) - alpha log pi(a|h_{t+1})]
+                # y_t = r_t + gamma * (1 - terminated_t) * V'(h_{t+1}),
+                # V'(h_{t+1}) = sum_a pi(a|h_{t+1}) [min_i Q'_i(h'_{t+1}, a) - alpha log pi(a|h_{t+1})]
                 target_memory = self.critic_target.memory(obs, prev_actions)[:, 1:]
                 next_q = th.stack(self.critic_target.q_values(target_memory, obs[:, 1:])).min(dim=0).values
-                target_q = batch.rewards + self.gamma * (1.0 - batch.terminated) * soft_value(pi[:, 1:], log_pi[:, 1:], next_q, ent_coef)
+                target_q = batch.rewards + self.gamma * (1.0 - batch.terminated) * soft_value(
+                    pi[:, 1:], log_pi[:, 1:], next_q, ent_coef
+                )
 
             # critic: 1/2 sum_i masked_mean((Q_i(h_t, a_t) - y_t)^2)
             critic_memory = self.critic.memory(obs_t, prev_actions_t)
-            q_values = [q.gather(-1, batch.actions.unsqueeze(-1)).squeeze(-1) for q in self.critic.q_values(critic_memory, obs_t)]
+            q_values = [
+                q.gather(-1, batch.actions.unsqueeze(-1)).squeeze(-1) for q in self.critic.q_values(critic_memory, obs_t)
+            ]
             critic_loss = 0.5 * sum(masked_mean((q - target_q) ** 2, mask) for q in q_values)
             logs["critic_rnn_grad_norm"].append(
-                optimizer_step(self.critic.optimizer, critic_loss, self._critic_params, self.max_grad_norm, self.critic.encoder)
+                optimizer_step(
+                    self.critic.optimizer, critic_loss, self._critic_params, self.max_grad_norm, self.critic.encoder
+                )
             )
             logs["critic_loss"].append(critic_loss.item())
             logs["q_values"].append(masked_mean(q_values[0].detach(), mask).item())
@@ -169,7 +187,9 @@ class RecurrentSACD(RecurrentSAC):
                 q_pi = th.stack(self.critic.q_values(critic_memory.detach(), obs_t)).min(dim=0).values
             actor_loss = actor_loss_discrete(pi[:, :-1], log_pi[:, :-1], q_pi, ent_coef, mask)
             logs["actor_rnn_grad_norm"].append(
-                optimizer_step(self.actor.optimizer, actor_loss, self.actor.parameters(), self.max_grad_norm, self.actor.encoder)
+                optimizer_step(
+                    self.actor.optimizer, actor_loss, self.actor.parameters(), self.max_grad_norm, self.actor.encoder
+                )
             )
             logs["actor_loss"].append(actor_loss.item())
 

@@ -6,11 +6,11 @@ from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 import torch as th
-from torch import nn
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.noise import ActionNoise, NormalActionNoise
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
+from torch import nn
 
 from sb3_recurrent_offpolicy.common.off_policy_algorithm import RecurrentOffPolicyAlgorithm
 from sb3_recurrent_offpolicy.common.utils import frozen, masked_mean, optimizer_step, polyak_update
@@ -134,7 +134,9 @@ class RecurrentTD3(RecurrentOffPolicyAlgorithm):
     def train(self, gradient_steps: int, batch_size: int = 64) -> None:
         self.policy.set_training_mode(True)
         self._update_learning_rate([self.actor.optimizer, self.critic.optimizer])
-        logs: dict[str, list[float]] = {k: [] for k in ("critic_loss", "q_values", "critic_rnn_grad_norm", "actor_loss", "actor_rnn_grad_norm")}
+        logs: dict[str, list[float]] = {
+            k: [] for k in ("critic_loss", "q_values", "critic_rnn_grad_norm", "actor_loss", "actor_rnn_grad_norm")
+        }
 
         for _ in range(gradient_steps):
             self._n_updates += 1
@@ -145,7 +147,9 @@ class RecurrentTD3(RecurrentOffPolicyAlgorithm):
             with th.no_grad():
                 # a'_{t+1} = clip(mu'(h'_{t+1}) + clip(eps, -c, c), -1, 1),  eps ~ N(0, sigma^2)
                 next_actions = self.actor_target.act(self.actor_target.memory(obs, prev_actions)[:, 1:], obs[:, 1:])
-                noise = (th.randn_like(next_actions) * self.target_policy_noise).clamp(-self.target_noise_clip, self.target_noise_clip)
+                noise = (th.randn_like(next_actions) * self.target_policy_noise).clamp(
+                    -self.target_noise_clip, self.target_noise_clip
+                )
                 next_actions = (next_actions + noise).clamp(-1.0, 1.0)
                 # y_t = r_t + gamma * (1 - terminated_t) * min_i Q'_i(h'_{t+1}, a'_{t+1})
                 target_memory = self.critic_target.memory(obs, prev_actions)[:, 1:]
@@ -157,7 +161,9 @@ class RecurrentTD3(RecurrentOffPolicyAlgorithm):
             q_values = self.critic.q_values(critic_memory, obs_t, batch.actions)
             critic_loss = sum(masked_mean((q - target_q) ** 2, mask) for q in q_values)
             logs["critic_rnn_grad_norm"].append(
-                optimizer_step(self.critic.optimizer, critic_loss, self.critic.parameters(), self.max_grad_norm, self.critic.encoder)
+                optimizer_step(
+                    self.critic.optimizer, critic_loss, self.critic.parameters(), self.max_grad_norm, self.critic.encoder
+                )
             )
             logs["critic_loss"].append(critic_loss.item())
             logs["q_values"].append(masked_mean(q_values[0].detach(), mask).item())
@@ -166,9 +172,13 @@ class RecurrentTD3(RecurrentOffPolicyAlgorithm):
                 # actor: -masked_mean(Q_1(h_t, mu(h_t))). The critic's RNN outputs are reused: the
                 # actor loss does not train the critic, so its encoder is not run again.
                 with frozen(self.critic.head_parameters()):
-                    actor_loss = -masked_mean(self.critic.q1(critic_memory.detach(), obs_t, self.actor(obs_t, prev_actions_t)), mask)
+                    actor_loss = -masked_mean(
+                        self.critic.q1(critic_memory.detach(), obs_t, self.actor(obs_t, prev_actions_t)), mask
+                    )
                     logs["actor_rnn_grad_norm"].append(
-                        optimizer_step(self.actor.optimizer, actor_loss, self.actor.parameters(), self.max_grad_norm, self.actor.encoder)
+                        optimizer_step(
+                            self.actor.optimizer, actor_loss, self.actor.parameters(), self.max_grad_norm, self.actor.encoder
+                        )
                     )
                 logs["actor_loss"].append(actor_loss.item())
                 polyak_update(self._online_params, self._target_params, self.tau)
