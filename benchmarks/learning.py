@@ -24,13 +24,14 @@ import zoo_envs  # noqa: F401  (registers the env ids)
 from sb3_recurrent_offpolicy import RecurrentSAC, RecurrentTD3
 
 #: The CPU-sized recurrent configuration of the sanity benchmarks (the paper's sizes are 128 / [256, 256] / batch 64).
+#: ``--history`` and ``--context`` override the history inputs and the window length.
 RECURRENT = dict(
     learning_rate=3e-4,
     gamma=0.9,
     batch_size=32,
-    context_length=32,
+    context_length=16,
     learning_starts=1000,
-    policy_kwargs=dict(rnn_hidden_size=64, net_arch=[64, 64], history_inputs="oa"),
+    policy_kwargs=dict(rnn_hidden_size=64, net_arch=[64, 64], history_inputs="oar"),
 )
 MARKOV = dict(learning_rate=3e-4, gamma=0.9, batch_size=256, learning_starts=1000, policy_kwargs=dict(net_arch=[64, 64]))
 
@@ -58,11 +59,17 @@ def main() -> None:
     parser.add_argument("--eval-episodes", type=int, default=5)
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--out", default="benchmarks/results/pendulum")
+    parser.add_argument("--history", default=None, help="history inputs of the recurrent agents (default: oar)")
+    parser.add_argument("--context", type=int, default=None, help="context length of the recurrent agents (default: 16)")
     args = parser.parse_args()
     th.set_num_threads(args.threads)
     run_dir = os.path.join(args.out, f"{args.algo}_{args.env}_s{args.seed}")
     os.makedirs(run_dir, exist_ok=True)
 
+    if args.history:
+        RECURRENT["policy_kwargs"]["history_inputs"] = args.history
+    if args.context:
+        RECURRENT["context_length"] = args.context
     model = make_model(args.algo, Monitor(gym.make(args.env)), args.seed)
     eval_env = Monitor(gym.make(args.env))
     if hasattr(model, "wrap_history"):

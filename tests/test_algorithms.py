@@ -262,7 +262,7 @@ def test_bad_input_errors():
         env.reset(seed=0)
         env.step(env.action_space.sample())
     model = RecurrentTD3("MlpLstmPolicy", CueEnv(), **tiny(learning_starts=0, context_length=-1))
-    with pytest.raises(RuntimeError, match="No complete training window"):
+    with pytest.raises(ValueError, match="No complete training window"):
         model.learn(3)  # whole-episode windows, but no episode has finished yet
 
 

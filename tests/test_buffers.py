@@ -166,7 +166,7 @@ def test_windows_match_naive_reference(ops, n_envs, slots, context_length):
     batch = all_windows(buf, context_length)
     if batch is None:
         assert not ref_windows
-        with pytest.raises(RuntimeError, match="No complete training window"):
+        with pytest.raises(ValueError, match="No complete training window"):
             buf.sample(4)
         return
     check_against_reference(batch, ref_windows)

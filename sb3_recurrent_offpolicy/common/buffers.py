@@ -25,6 +25,14 @@ from sb3_recurrent_offpolicy.common.type_aliases import SequenceBatch
 FULL_EPISODE = -1
 
 
+class NoCompleteWindowError(ValueError):
+    """Sampling was asked before the buffer holds one complete training window.
+
+    A ``ValueError``, so that tools treating bad hyperparameters as such (rl-zoo3 prunes an optuna
+    trial on it) handle a too-small ``learning_starts`` for the ``context_length``.
+    """
+
+
 def check_context_length(context_length: int) -> int:
     """Validate a context length: a positive window length, or ``-1`` for whole episodes."""
     if (
@@ -299,7 +307,7 @@ class SequenceReplayBuffer(ReplayBuffer):
     def _check_reward_column(self, col: int, reward_column: float, head: int) -> None:
         """The appended r_{t-1} must be the reward stored for t-1 (0 at an episode start)."""
         previous = self.rewards[(head - 1) % self.buffer_size, col] if self._open[col] else 0.0
-        if not np.isclose(reward_column, previous, rtol=1e-5, atol=1e-6):
+        if abs(float(reward_column) - float(previous)) > 1e-6 + 1e-5 * abs(float(previous)):
             raise ValueError(
                 "The previous reward appended to the observation by HistoryWrapper "
                 f"({reward_column}) differs from the reward stored for the previous step ({previous}): "
@@ -339,7 +347,7 @@ class SequenceReplayBuffer(ReplayBuffer):
         starts, lengths, columns, n_starts = self._window_starts(context_length)
         total = int(n_starts.sum())
         if total == 0:
-            raise RuntimeError(
+            raise NoCompleteWindowError(
                 f"No complete training window yet: the buffer holds {self.size()} transitions, but a window "
                 f"needs context_length={context_length} steps of one episode or a finished episode. Collect "
                 "more steps before training (raise learning_starts) or shorten context_length."

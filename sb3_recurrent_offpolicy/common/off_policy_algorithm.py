@@ -272,13 +272,14 @@ class RecurrentOffPolicyAlgorithm(OffPolicyAlgorithm):
             episode_start=self._last_episode_starts,
             deterministic=False,
         )
+        box = isinstance(self.action_space, spaces.Box)
         if self.num_timesteps < learning_starts:
             action = np.array([self.action_space.sample() for _ in range(n_envs)])
-        buffer_action = action
-        if isinstance(self.action_space, spaces.Box):  # the buffer stores actions in [-1, 1]
-            buffer_action = self.policy.scale_action(action)
-            if action_noise is not None:
-                buffer_action = np.clip(buffer_action + action_noise(), -1, 1)
+            buffer_action = self.policy.scale_action(action) if box else action
+        else:  # the buffer stores Box actions in [-1, 1]: the policy's is the state's last entry
+            buffer_action = state[-1] if box else action
+        if box and action_noise is not None:
+            buffer_action = np.clip(buffer_action + action_noise(), -1, 1)
         # the next step's "previous action" is the action taken, as the replay buffer stores it
         self._rollout_state = (*state[:-1], self.policy.action_vector(buffer_action))
         return self.policy.to_env_action(buffer_action), buffer_action

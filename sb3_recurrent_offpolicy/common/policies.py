@@ -195,6 +195,8 @@ class RecurrentOffPolicyPolicy(BasePolicy):
         return data
 
     def set_training_mode(self, mode: bool) -> None:
+        if mode == self.training:  # SB3 calls this at every rollout step: skip walking the module tree
+            return
         self.actor.train(mode)
         self.critic.train(mode)
         self.training = mode

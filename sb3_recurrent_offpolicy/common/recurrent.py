@@ -175,12 +175,16 @@ class SquashedGaussianActor(RecurrentNetwork):
         self.mu = nn.Linear(latent_dim, action_dim)
         self.log_std = nn.Linear(latent_dim, action_dim)
 
+    def _gaussian(self, memory: th.Tensor, observations: th.Tensor) -> tuple[th.Tensor, th.Tensor]:
+        """Mean and log-std of the pre-tanh Gaussian."""
+        latent = F.relu(self.latent(self.head_input(memory, observations)))
+        return self.mu(latent), self.log_std(latent).clamp(LOG_STD_MIN, LOG_STD_MAX)
+
     def act_with_log_prob(
         self, memory: th.Tensor, observations: th.Tensor, deterministic: bool = False
     ) -> tuple[th.Tensor, th.Tensor]:
         """Reparameterised actions in [-1, 1] and ``log pi(a_t | h_t)`` of shape ``(B, T)``."""
-        latent = F.relu(self.latent(self.head_input(memory, observations)))
-        mean, log_std = self.mu(latent), self.log_std(latent).clamp(LOG_STD_MIN, LOG_STD_MAX)
+        mean, log_std = self._gaussian(memory, observations)
         noise = th.zeros_like(mean) if deterministic else th.randn_like(mean)
         pre_tanh = mean + log_std.exp() * noise
         # log N(u; mu, sigma) - log |d tanh(u)/du|, with log(1 - tanh(u)^2) = 2 (log 2 - u - softplus(-2u))
@@ -189,8 +193,9 @@ class SquashedGaussianActor(RecurrentNetwork):
         return th.tanh(pre_tanh), (gaussian - squash).sum(dim=-1)
 
     def act(self, memory: th.Tensor, observations: th.Tensor, deterministic: bool = False) -> th.Tensor:
-        """Actions in [-1, 1]: the mean's tanh if deterministic, else a sample."""
-        return self.act_with_log_prob(memory, observations, deterministic)[0]
+        """Actions in [-1, 1]: the mean's tanh if deterministic, else a sample (no log-probability: acting path)."""
+        mean, log_std = self._gaussian(memory, observations)
+        return th.tanh(mean if deterministic else mean + log_std.exp() * th.randn_like(mean))
 
 
 class CategoricalActor(RecurrentNetwork):

@@ -20,9 +20,8 @@ from typing import Any
 from sb3_recurrent_offpolicy.common.off_policy_algorithm import env_history_columns
 from sb3_recurrent_offpolicy.zoo import samplers
 from sb3_recurrent_offpolicy.zoo.registration import available_algorithms, hyperparams_file
+from sb3_recurrent_offpolicy.zoo.samplers import SEARCH_SPACE_KEY
 
-#: YAML key read by the samplers and removed before the algorithm is built
-SEARCH_SPACE_KEY = "search_space"
 _PATCHED = "_sb3_recurrent_offpolicy_patched"
 
 

@@ -37,7 +37,11 @@ def available_algorithms() -> dict[str, type]:
             if name not in OPTIONAL:
                 raise
             if not (isinstance(error, ModuleNotFoundError) and error.name == module_name):
-                warnings.warn(f"rl-zoo3 algorithm {name!r} not registered: {module_name}.{class_name}: {error!r}", RuntimeWarning)
+                warnings.warn(
+                    f"rl-zoo3 algorithm {name!r} not registered: {module_name}.{class_name}: {error!r}",
+                    RuntimeWarning,
+                    stacklevel=2,
+                )
     return found
 
 

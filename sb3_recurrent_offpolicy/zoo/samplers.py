@@ -36,6 +36,8 @@ import optuna
 
 from sb3_recurrent_offpolicy.common.history import HistoryInputs
 
+#: YAML key of an entry's search space (read by the sampler, never passed to the algorithm)
+SEARCH_SPACE_KEY = "search_space"
 #: MLP head sizes by name (the paper: [256, 256] standard POMDPs, [128, 128, 128] meta-RL, [128, 128] point robots)
 NET_ARCHS: dict[str, list[int]] = {"small": [64, 64], "medium": [128, 128], "large": [256, 256], "deep": [128, 128, 128]}
 #: policy alias of each encoder
@@ -166,3 +168,15 @@ def convert_recurrent_params(params: Mapping[str, Any]) -> dict[str, Any]:
         },
     }
 
+
+def yaml_entry(params: Mapping[str, Any], base: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """A hyperparameter-file entry (rl-zoo3's conventions) from a trial's ``params``.
+
+    :param params: ``study.best_trial.params`` (or any trial's)
+    :param base: the entry the study ran with (``n_timesteps``, ``env_wrapper``, ``learning_starts``...):
+        kept except for the tuned keys and ``search_space``; its ``policy_kwargs`` is replaced, as in the trials
+    """
+    kwargs = convert_recurrent_params(params)
+    policy_kwargs = ", ".join(f"{key}={value!r}" for key, value in kwargs.pop("policy_kwargs").items())
+    kept = {key: value for key, value in (base or {}).items() if key != SEARCH_SPACE_KEY}
+    return {**kept, **kwargs, "policy_kwargs": f"dict({policy_kwargs})"}

@@ -1,0 +1,108 @@
+"""Summarise the Pendulum learning runs: curves (a PNG) and normalised scores (a markdown table).
+
+Final performance = mean of the evaluation curve over the last 20 % of env steps (the paper's
+protocol), per seed. Normalised score = (R - R_random) / (R_oracle - R_random), with R_random the
+mean return of uniformly random actions and R_oracle the final performance of SB3's agent of the
+same family (TD3 for rtd3/td3, SAC for rsac/sac) on the full-state PendulumOracle-v0.
+
+usage: python benchmarks/learning_report.py [--results benchmarks/results/pendulum] [--plot docs/learning_pendulum.png]
+"""
+
+from __future__ import annotations
+
+import argparse
+import glob
+import os
+import re
+
+import gymnasium as gym
+import numpy as np
+
+import zoo_envs  # noqa: F401
+
+FAMILY = {"rtd3": "td3", "td3": "td3", "rsac": "sac", "sac": "sac"}
+LABEL = {"rtd3": "RecurrentTD3 (LSTM)", "rsac": "RecurrentSAC (LSTM)", "td3": "SB3 TD3 (MLP)", "sac": "SB3 SAC (MLP)"}
+
+
+def load_runs(results: str) -> dict[tuple[str, str], list[tuple[np.ndarray, np.ndarray]]]:
+    runs: dict[tuple[str, str], list] = {}
+    for path in sorted(glob.glob(os.path.join(results, "*", "evaluations.npz"))):
+        algo, env, _ = re.match(r"(\w+?)_(.+)_s(\d+)$", os.path.basename(os.path.dirname(path))).groups()
+        data = np.load(path)
+        runs.setdefault((algo, env), []).append((data["timesteps"], data["results"].mean(axis=1)))
+    return runs
+
+
+def final_performance(timesteps: np.ndarray, returns: np.ndarray, budget: int) -> float:
+    return float(returns[timesteps >= 0.8 * budget].mean())
+
+
+def random_return(env_id: str, episodes: int = 20) -> float:
+    env = gym.make(env_id)
+    env.action_space.seed(0)
+    total = []
+    for ep in range(episodes):
+        env.reset(seed=ep)
+        done, ret = False, 0.0
+        while not done:
+            _, r, terminated, truncated, _ = env.step(env.action_space.sample())
+            ret += float(r)
+            done = terminated or truncated
+        total.append(ret)
+    return float(np.mean(total))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--results", default="benchmarks/results/pendulum")
+    parser.add_argument("--plot", default="docs/learning_pendulum.png")
+    args = parser.parse_args()
+    runs = load_runs(args.results)
+    budget = {key: int(max(t.max() for t, _ in curves)) for key, curves in runs.items()}
+    r_random = random_return("PendulumOracle-v0")
+    oracle = {
+        fam: np.mean([final_performance(t, r, budget[(fam, "PendulumOracle-v0")]) for t, r in runs[(fam, "PendulumOracle-v0")]])
+        for fam in ("td3", "sac")
+        if (fam, "PendulumOracle-v0") in runs
+    }
+    print(f"R_random = {r_random:.1f} (uniform random actions, 20 episodes); R_oracle = " + ", ".join(f"{k} {v:.1f}" for k, v in oracle.items()))
+    print("| env | agent | seeds | env steps | final return (mean ± std) | normalised score (mean ± std) |")
+    print("|---|---|---|---|---|---|")
+    for (algo, env), curves in sorted(runs.items(), key=lambda kv: (kv[0][1], kv[0][0])):
+        finals = np.array([final_performance(t, r, budget[(algo, env)]) for t, r in curves])
+        line = f"| {env} | {LABEL[algo]} | {len(curves)} | {budget[(algo, env)]} | {finals.mean():.0f} ± {finals.std():.0f} |"
+        if FAMILY[algo] in oracle:
+            norm = (finals - r_random) / (oracle[FAMILY[algo]] - r_random)
+            line += f" {norm.mean():.2f} ± {norm.std():.2f} |"
+        print(line)
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    envs = sorted({env for _, env in runs})
+    fig, axes = plt.subplots(1, len(envs), figsize=(5 * len(envs), 4), squeeze=False)
+    for ax, env in zip(axes[0], envs):
+        for algo in ("rtd3", "rsac", "td3", "sac"):
+            if (algo, env) not in runs:
+                continue
+            curves = runs[(algo, env)]
+            steps = curves[0][0]
+            length = min(len(r) for _, r in curves)
+            stacked = np.stack([r[:length] for _, r in curves])
+            mean, std = stacked.mean(0), stacked.std(0)
+            ax.plot(steps[:length], mean, label=f"{LABEL[algo]} ({len(curves)} seeds)")
+            ax.fill_between(steps[:length], mean - std, mean + std, alpha=0.2)
+        ax.axhline(r_random, color="grey", ls=":", label="random")
+        ax.set_title(env)
+        ax.set_xlabel("env steps")
+        ax.set_ylabel("deterministic eval return (5 episodes)")
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(args.plot, dpi=110)
+    print(f"plot: {args.plot}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,42 @@
+# RecurrentSACD (SAC-Discrete, `--algo rsacd`) for rl-zoo3: the discrete-action env ids of zoo_envs, and `default`.
+# rl-zoo3 lists `rsacd` only once sb3_recurrent_offpolicy.rsacd (class RecurrentSACD) exists.
+#
+# Status: UNVERIFIED here. RecurrentSACD was being written while this file was (another issue): no
+# learning run was made with it; tests/test_zoo.py builds a model from each entry when the class imports.
+# - CartPole (sanity task, horizon 200), sized for a CPU: the reference code's CartPole-V run, sacd-lstm-full-oar
+#   (action and reward embedders of 8), MLP [128, 128], batch 32, gamma 0.9, ratio 1, automatic temperature
+#   with target entropy 0.7 log|A|, solved in about 10k steps;
+#   learning_starts = its 5 random warm-up episodes (at most 1000 steps).
+#   Run as typed: python -m rl_zoo3.train --algo rsacd --env CartPoleV-v0
+# - The temporal credit-assignment tasks (Delayed-Catch, Key-to-Door: sacd-lstm-full-o, fixed temperature 0.1,
+#   2.5M / 4M steps) are not registered yet: add their entries with their env ids.
+# Oracle ids use the settings of their counterpart. Conventions, env_wrapper and search_space: as in rtd3.yml.
+
+default: &default
+  n_timesteps: !!float 1e6
+  policy: MlpLstmPolicy
+  policy_kwargs: "dict(history_inputs='o', rnn_hidden_size=128, net_arch=[128, 128])"
+  context_length: -1
+  learning_rate: !!float 3e-4
+  buffer_size: 1000000
+  learning_starts: 10000
+  batch_size: 32
+  tau: 0.005
+  gamma: 0.99
+  train_freq: 1
+  gradient_steps: 1
+  ent_coef: auto
+  normalize: false
+
+CartPoleV-v0: &cartpole
+  <<: *default
+  n_timesteps: 10000
+  policy_kwargs: "dict(history_inputs='oar', rnn_hidden_size=128, net_arch=[128, 128], action_embed_dim=8, reward_embed_dim=8)"
+  learning_starts: 1000
+  gamma: 0.9
+  target_entropy_ratio: 0.7
+  env_wrapper:
+    - sb3_recurrent_offpolicy.common.history.HistoryWrapper:
+        history_inputs: oar
+CartPoleP-v0: *cartpole
+CartPoleOracle-v0: *cartpole
