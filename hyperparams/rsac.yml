@@ -53,13 +53,13 @@ CheetahV-v0: *pomdp_bullet
 CheetahOracle-v0: *pomdp_bullet
 
 # ---- sanity task sized for a CPU: Pendulum (horizon 200). Run as typed:
-#   python -m rl_zoo3.train --algo rsac --env PendulumV-v0 -n 20000   (about 15 min on one core)
+#   python -m rl_zoo3.train --algo rsac --env PendulumV-v0 -n 15000   (10-20 min on 2 cores; add --num-threads 1)
 PendulumV-v0: &pendulum
   <<: *default
-  n_timesteps: 20000
+  n_timesteps: 15000
   policy: MlpLstmPolicy
-  policy_kwargs: "dict(history_inputs='oa', rnn_hidden_size=64, net_arch=[64, 64])"
-  context_length: 32
+  policy_kwargs: "dict(history_inputs='oar', rnn_hidden_size=64, net_arch=[64, 64])"
+  context_length: 16
   learning_starts: 1000
   batch_size: 32
   gamma: 0.9

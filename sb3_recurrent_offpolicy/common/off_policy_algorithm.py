@@ -16,13 +16,15 @@ from stable_baselines3.common.noise import ActionNoise
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.save_util import load_from_zip_file
-from stable_baselines3.common.type_aliases import GymEnv, Schedule
+from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
 from stable_baselines3.common.vec_env import VecEnv
 
 from sb3_recurrent_offpolicy.common.buffers import SequenceReplayBuffer, check_context_length
 from sb3_recurrent_offpolicy.common.history import DEFAULT_HISTORY_INPUTS, HistoryInputs, HistoryWrapper, history_columns_of
 from sb3_recurrent_offpolicy.common.policies import RecurrentOffPolicyPolicy, check_spaces
+from sb3_recurrent_offpolicy.common.recurrent import RecurrentNetwork
 from sb3_recurrent_offpolicy.common.type_aliases import PolicyState, SequenceBatch
+from sb3_recurrent_offpolicy.common.utils import optimizer_step
 
 SelfRecurrentOffPolicyAlgorithm = TypeVar("SelfRecurrentOffPolicyAlgorithm", bound="RecurrentOffPolicyAlgorithm")
 
@@ -305,6 +307,23 @@ class RecurrentOffPolicyAlgorithm(OffPolicyAlgorithm):
     ) -> tuple[np.ndarray, PolicyState]:
         """Action(s) and next recurrent state; see :meth:`RecurrentOffPolicyPolicy.predict`."""
         return self.policy.predict(observation, state, episode_start, deterministic)
+
+    def learn(  # type: ignore[override]
+        self: SelfRecurrentOffPolicyAlgorithm,
+        total_timesteps: int,
+        callback: MaybeCallback = None,
+        log_interval: int = 4,
+        tb_log_name: str | None = None,
+        reset_num_timesteps: bool = True,
+        progress_bar: bool = False,
+    ) -> SelfRecurrentOffPolicyAlgorithm:
+        """SB3's ``learn``; the tensorboard run is named after the algorithm unless ``tb_log_name`` is given."""
+        tb_log_name = tb_log_name or type(self).__name__
+        return super().learn(total_timesteps, callback, log_interval, tb_log_name, reset_num_timesteps, progress_bar)
+
+    def _gradient_step(self, network: RecurrentNetwork, loss: th.Tensor) -> float:
+        """One optimiser step of ``network`` on ``loss``; returns its encoder's gradient norm (before clipping)."""
+        return optimizer_step(network.optimizer, loss, network.parameters(), self.max_grad_norm, network.encoder)
 
     def _record_train_logs(self, logs: dict[str, list[float]]) -> None:
         """Record the mean of each training statistic collected over the gradient steps."""

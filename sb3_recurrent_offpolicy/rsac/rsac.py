@@ -2,20 +2,18 @@
 
 from __future__ import annotations
 
-from typing import Any, ClassVar, TypeVar
+from typing import Any, ClassVar
 
 import numpy as np
 import torch as th
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.noise import ActionNoise
 from stable_baselines3.common.policies import BasePolicy
-from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
+from stable_baselines3.common.type_aliases import GymEnv, Schedule
 
 from sb3_recurrent_offpolicy.common.off_policy_algorithm import RecurrentOffPolicyAlgorithm
-from sb3_recurrent_offpolicy.common.utils import frozen, masked_mean, optimizer_step, polyak_update
+from sb3_recurrent_offpolicy.common.utils import frozen, masked_mean, polyak_update
 from sb3_recurrent_offpolicy.rsac.policies import MlpGruPolicy, MlpLstmPolicy, RecurrentSACPolicy
-
-SelfRecurrentSAC = TypeVar("SelfRecurrentSAC", bound="RecurrentSAC")
 
 
 class RecurrentSAC(RecurrentOffPolicyAlgorithm):
@@ -189,11 +187,7 @@ class RecurrentSAC(RecurrentOffPolicyAlgorithm):
             critic_memory = self.critic.memory(obs_t, prev_actions_t)
             q_values = self.critic.q_values(critic_memory, obs_t, batch.actions)
             critic_loss = 0.5 * sum(masked_mean((q - target_q) ** 2, mask) for q in q_values)
-            logs["critic_rnn_grad_norm"].append(
-                optimizer_step(
-                    self.critic.optimizer, critic_loss, self._critic_params, self.max_grad_norm, self.critic.encoder
-                )
-            )
+            logs["critic_rnn_grad_norm"].append(self._gradient_step(self.critic, critic_loss))
             logs["critic_loss"].append(critic_loss.item())
             logs["q_values"].append(masked_mean(q_values[0].detach(), mask).item())
 
@@ -203,28 +197,13 @@ class RecurrentSAC(RecurrentOffPolicyAlgorithm):
             with frozen(self.critic.head_parameters()):
                 q_pi = th.stack(self.critic.q_values(critic_memory.detach(), obs_t, actions_pi[:, :-1])).min(dim=0).values
                 actor_loss = masked_mean(ent_coef * log_prob[:, :-1] - q_pi, mask)
-                logs["actor_rnn_grad_norm"].append(
-                    optimizer_step(
-                        self.actor.optimizer, actor_loss, self.actor.parameters(), self.max_grad_norm, self.actor.encoder
-                    )
-                )
+                logs["actor_rnn_grad_norm"].append(self._gradient_step(self.actor, actor_loss))
             logs["actor_loss"].append(actor_loss.item())
 
             if self._n_updates % self.target_update_interval == 0:
                 polyak_update(self._critic_params, self._critic_target_params, self.tau)
 
         self._record_train_logs(logs)
-
-    def learn(
-        self: SelfRecurrentSAC,
-        total_timesteps: int,
-        callback: MaybeCallback = None,
-        log_interval: int = 4,
-        tb_log_name: str = "RecurrentSAC",
-        reset_num_timesteps: bool = True,
-        progress_bar: bool = False,
-    ) -> SelfRecurrentSAC:
-        return super().learn(total_timesteps, callback, log_interval, tb_log_name, reset_num_timesteps, progress_bar)
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
         if self.ent_coef_optimizer is not None:

@@ -2,20 +2,18 @@
 
 from __future__ import annotations
 
-from typing import Any, ClassVar, TypeVar
+from typing import Any, ClassVar
 
 import numpy as np
 import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.policies import BasePolicy
-from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
+from stable_baselines3.common.type_aliases import GymEnv, Schedule
 
-from sb3_recurrent_offpolicy.common.utils import masked_mean, optimizer_step, polyak_update
+from sb3_recurrent_offpolicy.common.utils import masked_mean, polyak_update
 from sb3_recurrent_offpolicy.rsac.rsac import RecurrentSAC
 from sb3_recurrent_offpolicy.rsacd.policies import MlpGruPolicy, MlpLstmPolicy, RecurrentSACDPolicy
-
-SelfRecurrentSACD = TypeVar("SelfRecurrentSACD", bound="RecurrentSACD")
 
 
 def soft_value(pi: th.Tensor, log_pi: th.Tensor, q: th.Tensor, ent_coef: th.Tensor) -> th.Tensor:
@@ -171,11 +169,7 @@ class RecurrentSACD(RecurrentSAC):
                 q.gather(-1, batch.actions.unsqueeze(-1)).squeeze(-1) for q in self.critic.q_values(critic_memory, obs_t)
             ]
             critic_loss = 0.5 * sum(masked_mean((q - target_q) ** 2, mask) for q in q_values)
-            logs["critic_rnn_grad_norm"].append(
-                optimizer_step(
-                    self.critic.optimizer, critic_loss, self._critic_params, self.max_grad_norm, self.critic.encoder
-                )
-            )
+            logs["critic_rnn_grad_norm"].append(self._gradient_step(self.critic, critic_loss))
             logs["critic_loss"].append(critic_loss.item())
             logs["q_values"].append(masked_mean(q_values[0].detach(), mask).item())
 
@@ -186,25 +180,10 @@ class RecurrentSACD(RecurrentSAC):
             with th.no_grad():
                 q_pi = th.stack(self.critic.q_values(critic_memory.detach(), obs_t)).min(dim=0).values
             actor_loss = actor_loss_discrete(pi[:, :-1], log_pi[:, :-1], q_pi, ent_coef, mask)
-            logs["actor_rnn_grad_norm"].append(
-                optimizer_step(
-                    self.actor.optimizer, actor_loss, self.actor.parameters(), self.max_grad_norm, self.actor.encoder
-                )
-            )
+            logs["actor_rnn_grad_norm"].append(self._gradient_step(self.actor, actor_loss))
             logs["actor_loss"].append(actor_loss.item())
 
             if self._n_updates % self.target_update_interval == 0:
                 polyak_update(self._critic_params, self._critic_target_params, self.tau)
 
         self._record_train_logs(logs)
-
-    def learn(
-        self: SelfRecurrentSACD,
-        total_timesteps: int,
-        callback: MaybeCallback = None,
-        log_interval: int = 4,
-        tb_log_name: str = "RecurrentSACD",
-        reset_num_timesteps: bool = True,
-        progress_bar: bool = False,
-    ) -> SelfRecurrentSACD:
-        return super().learn(total_timesteps, callback, log_interval, tb_log_name, reset_num_timesteps, progress_bar)

@@ -2,21 +2,19 @@
 
 from __future__ import annotations
 
-from typing import Any, ClassVar, TypeVar
+from typing import Any, ClassVar
 
 import numpy as np
 import torch as th
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.noise import ActionNoise, NormalActionNoise
 from stable_baselines3.common.policies import BasePolicy
-from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
+from stable_baselines3.common.type_aliases import GymEnv, Schedule
 from torch import nn
 
 from sb3_recurrent_offpolicy.common.off_policy_algorithm import RecurrentOffPolicyAlgorithm
-from sb3_recurrent_offpolicy.common.utils import frozen, masked_mean, optimizer_step, polyak_update
+from sb3_recurrent_offpolicy.common.utils import frozen, masked_mean, polyak_update
 from sb3_recurrent_offpolicy.rtd3.policies import MlpGruPolicy, MlpLstmPolicy, RecurrentTD3Policy
-
-SelfRecurrentTD3 = TypeVar("SelfRecurrentTD3", bound="RecurrentTD3")
 
 
 class RecurrentTD3(RecurrentOffPolicyAlgorithm):
@@ -160,11 +158,7 @@ class RecurrentTD3(RecurrentOffPolicyAlgorithm):
             critic_memory = self.critic.memory(obs_t, prev_actions_t)
             q_values = self.critic.q_values(critic_memory, obs_t, batch.actions)
             critic_loss = sum(masked_mean((q - target_q) ** 2, mask) for q in q_values)
-            logs["critic_rnn_grad_norm"].append(
-                optimizer_step(
-                    self.critic.optimizer, critic_loss, self.critic.parameters(), self.max_grad_norm, self.critic.encoder
-                )
-            )
+            logs["critic_rnn_grad_norm"].append(self._gradient_step(self.critic, critic_loss))
             logs["critic_loss"].append(critic_loss.item())
             logs["q_values"].append(masked_mean(q_values[0].detach(), mask).item())
 
@@ -175,26 +169,11 @@ class RecurrentTD3(RecurrentOffPolicyAlgorithm):
                     actor_loss = -masked_mean(
                         self.critic.q1(critic_memory.detach(), obs_t, self.actor(obs_t, prev_actions_t)), mask
                     )
-                    logs["actor_rnn_grad_norm"].append(
-                        optimizer_step(
-                            self.actor.optimizer, actor_loss, self.actor.parameters(), self.max_grad_norm, self.actor.encoder
-                        )
-                    )
+                    logs["actor_rnn_grad_norm"].append(self._gradient_step(self.actor, actor_loss))
                 logs["actor_loss"].append(actor_loss.item())
                 polyak_update(self._online_params, self._target_params, self.tau)
 
         self._record_train_logs(logs)
-
-    def learn(
-        self: SelfRecurrentTD3,
-        total_timesteps: int,
-        callback: MaybeCallback = None,
-        log_interval: int = 4,
-        tb_log_name: str = "RecurrentTD3",
-        reset_num_timesteps: bool = True,
-        progress_bar: bool = False,
-    ) -> SelfRecurrentTD3:
-        return super().learn(total_timesteps, callback, log_interval, tb_log_name, reset_num_timesteps, progress_bar)
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
         return ["policy", "actor.optimizer", "critic.optimizer"], []
