@@ -5,9 +5,17 @@
 Both sides step pre-sampled random actions (resetting at episode ends, so reset costs count);
 each round measures the base env and the wrapped one back to back (alternating which goes
 first), and the table reports the medians over rounds, the ratio being the median of the
-per-round ratios, which cancels most of the drift of a shared machine's load. "Wraps" is the upstream gymnasium / PyBullet id, made with
-``gym.make`` like the wrapped id; the point robots have no upstream env, so their base is the
-bare simulator-free env with a plain time limit (what the wrapper stack adds is then all there is).
+per-round ratios, which cancels most of the drift of a shared machine's load. Time is the
+process's CPU time (``time.process_time``), not wall time: on a loaded machine wall time also
+counts the slices the scheduler gives to other jobs, CPU time only this process's own work.
+
+Both sides are made with ``gym.make`` (the same checker / order / time-limit wrappers). "Wraps"
+is the upstream gymnasium / PyBullet / MuJoCo id. The point robots have no upstream env: by
+default (``--point-base trial``) their base is the same dynamics and unit actions without the
+meta-RL machinery, i.e. ``PointTrial`` with one episode of the whole horizon (k = 1), no task
+and no done bit in the observation (which ``Wind-v0`` itself is: its ratio is 1 by
+construction); ``--point-base native`` compares with the bare env's own step instead (native
+actions, the move-and-reward step only).
 """
 
 from __future__ import annotations
@@ -20,11 +28,12 @@ from collections.abc import Callable
 from pathlib import Path
 
 import gymnasium as gym
+from gymnasium.envs.registration import EnvSpec
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import zoo_envs  # noqa: E402
-from zoo_envs.point import POINT_TASKS  # noqa: E402
+from zoo_envs.point import POINT_TASKS, PointTrial  # noqa: E402
 from zoo_envs.tasks import TaskSource  # noqa: E402
 
 #: zoo_envs robot / task name -> upstream id it wraps
@@ -42,13 +51,27 @@ UPSTREAM = {
 }
 
 
-def base_of(env_id: str) -> tuple[str, Callable[[], gym.Env]]:
+def point_base(name: str, native: bool) -> tuple[str, Callable[[], gym.Env]]:
+    """(label, maker) of a point robot's base: its trial without the meta-RL machinery, or the bare env."""
+    cls, draw, n_train, n_eval, horizon, k = POINT_TASKS[name]
+
+    def bare() -> gym.Env:
+        return cls(TaskSource(draw, n_train, n_eval))
+
+    def single() -> gym.Env:
+        return PointTrial(bare(), horizon * k, 1)
+
+    label = f"bare {cls.__name__}" if native else f"{name}, k=1, no task / bit"
+    spec = EnvSpec(f"{name}Base-v0", entry_point=bare if native else single, max_episode_steps=horizon * k)
+    return label, lambda: gym.make(spec)
+
+
+def base_of(env_id: str, native_point: bool = False) -> tuple[str, Callable[[], gym.Env]]:
     """(label, maker) of the env that ``env_id`` wraps."""
     kwargs = gym.spec(env_id).kwargs
     name = kwargs.get("robot", kwargs.get("name"))
     if name in POINT_TASKS:
-        cls, draw, n_train, n_eval, horizon, _ = POINT_TASKS[name]
-        return f"bare {cls.__name__}", lambda: gym.wrappers.TimeLimit(cls(TaskSource(draw, n_train, n_eval)), horizon)
+        return point_base(name, native_point)
     upstream = UPSTREAM[name]
     if upstream.endswith("BulletEnv-v0"):
         import pybullet_envs_gymnasium  # noqa: F401  (registers the upstream ids)
@@ -61,19 +84,19 @@ def steps_per_second(make: Callable[[], gym.Env], n_steps: int, seed: int) -> fl
     env.reset(seed=seed)
     env.action_space.seed(seed)
     actions = [env.action_space.sample() for _ in range(n_steps)]
-    start = time.perf_counter()
+    start = time.process_time()
     for action in actions:
         _, _, terminated, truncated, _ = env.step(action)
         if terminated or truncated:
             env.reset()
-    elapsed = time.perf_counter() - start
+    elapsed = time.process_time() - start
     env.close()
     return n_steps / elapsed
 
 
-def measure(env_id: str, n_steps: int, rounds: int) -> tuple[str, float, float, float]:
+def measure(env_id: str, n_steps: int, rounds: int, native_point: bool = False) -> tuple[str, float, float, float]:
     """(base label, median base steps/s, median wrapped steps/s, median per-round wrapped / base)."""
-    label, make_base = base_of(env_id)
+    label, make_base = base_of(env_id, native_point)
     base, wrapped = [], []
     for r in range(rounds):
         pair = [(base, make_base), (wrapped, lambda: gym.make(env_id))]
@@ -90,11 +113,15 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=7, help="base / wrapped measurement pairs")
     parser.add_argument("--ids", nargs="*", default=None, help="ids to measure (default: every registered id)")
     parser.add_argument("--out", default=None, help="also write the table to this file")
+    parser.add_argument(
+        "--point-base", choices=("trial", "native"), default="trial",
+        help="point robots' base: their trial without meta-RL machinery (default), or the bare env's step",
+    )  # fmt: skip
     args = parser.parse_args()
     rows = ["| id | wraps | base steps/s | wrapped steps/s | wrapped / base |", "|---|---|---:|---:|---:|"]
     print("\n".join(rows), flush=True)
     for env_id in args.ids or zoo_envs.ENV_IDS:
-        label, base, wrapped, ratio = measure(env_id, args.steps, args.rounds)
+        label, base, wrapped, ratio = measure(env_id, args.steps, args.rounds, args.point_base == "native")
         rows.append(f"| `{env_id}` | {label} | {base:,.0f} | {wrapped:,.0f} | {ratio:.2f} |")
         print(rows[-1], flush=True)
     if args.out:

@@ -27,6 +27,8 @@ LABEL = {"rtd3": "RecurrentTD3 (LSTM)", "rsac": "RecurrentSAC (LSTM)", "td3": "S
 def load_runs(results: str) -> dict[tuple[str, str], list[tuple[np.ndarray, np.ndarray]]]:
     runs: dict[tuple[str, str], list] = {}
     for path in sorted(glob.glob(os.path.join(results, "*", "evaluations.npz"))):
+        if not os.path.exists(os.path.join(os.path.dirname(path), "time.txt")):
+            continue  # a run still going
         algo, env, _ = re.match(r"(\w+?)_(.+)_s(\d+)$", os.path.basename(os.path.dirname(path))).groups()
         data = np.load(path)
         runs.setdefault((algo, env), []).append((data["timesteps"], data["results"].mean(axis=1)))

@@ -3,7 +3,7 @@
 The floor (``../shared/bench/floor_rtd3.py``, a hand-fused PyTorch recurrent TD3 update) runs in a
 subprocess, alternating with the project's measurements in the same run, so both see the same machine.
 
-usage: python benchmarks/update_speed.py [--steps 20] [--rounds 3] [--batch 64] [--len 64] [--floor PATH] [--device cpu]
+usage: python benchmarks/update_speed.py [--steps 20] [--rounds 3] [--batch 64] [--len 64] [--threads 1] [--floor PATH]
 """
 
 from __future__ import annotations
@@ -53,9 +53,10 @@ def project_rate(algo: str, rnn: str, batch: int, length: int, steps: int, devic
     return steps / (time.perf_counter() - start)
 
 
-def floor_rate(path: str, rnn: str, batch: int, length: int, steps: int) -> float:
+def floor_rate(path: str, rnn: str, batch: int, length: int, steps: int, threads: int) -> float:
+    command = [sys.executable, path, "--rnn", rnn, "--batch", str(batch), "--len", str(length), "--steps", str(steps)]
     out = subprocess.run(
-        [sys.executable, path, "--rnn", rnn, "--batch", str(batch), "--len", str(length), "--steps", str(steps)],
+        command + (["--threads", str(threads)] if threads else []),
         capture_output=True,
         text=True,
         check=True,
@@ -72,13 +73,16 @@ def main() -> None:
     parser.add_argument("--floor", default=FLOOR)
     parser.add_argument("--device", default="cpu")
     parser.add_argument("--rnn", nargs="+", default=["lstm", "gru"])
+    parser.add_argument("--threads", type=int, default=0, help="torch threads of both (0: torch's default)")
     args = parser.parse_args()
+    if args.threads:
+        th.set_num_threads(args.threads)
     print(f"torch {th.__version__}, threads {th.get_num_threads()}, device {args.device}, B={args.batch} T={args.len}")
     for rnn in args.rnn:
         rates: dict[str, list[float]] = {"floor": [], "rtd3": [], "rtd3_delay2": [], "rsac": []}
         for _ in range(args.rounds):  # alternate so that both see the same machine state
             if args.device == "cpu" and os.path.exists(args.floor):
-                rates["floor"].append(floor_rate(args.floor, rnn, args.batch, args.len, args.steps))
+                rates["floor"].append(floor_rate(args.floor, rnn, args.batch, args.len, args.steps, args.threads))
             rates["rtd3"].append(project_rate("rtd3", rnn, args.batch, args.len, args.steps, args.device, 1))
             rates["rtd3_delay2"].append(project_rate("rtd3", rnn, args.batch, args.len, args.steps, args.device, 2))
             rates["rsac"].append(project_rate("rsac", rnn, args.batch, args.len, args.steps, args.device, 1))

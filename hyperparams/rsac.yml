@@ -2,9 +2,9 @@
 # The CartPole ids have discrete actions: they are in rsacd.yml.
 #
 # Status of the entries
-# - Verified by a run on this machine's CPU: none yet. The Pendulum entries are the CPU-sized sanity
-#   configuration the core's learning benchmark (benchmarks/learning.py) runs; its figures are measured
-#   there (docs/benchmarks.md) and are to be copied here once available.
+# - Verified by a run on this machine's CPU: PendulumV-v0 (its configuration, run through benchmarks/learning.py
+#   with the same settings: normalised score 0.92 +- 0.11 (3 seeds) at 15k steps; docs/benchmarks.md). PendulumP-v0 and PendulumOracle-v0 share the entry,
+#   not run with it here.
 # - Every other entry carries the paper's settings UNVERIFIED here (days of CPU per run). The paper's best
 #   single variant is SAC only on the Dir meta-RL tasks (sac-gru-full-oard: Cheetah-Dir 20M, Ant-Dir and
 #   Humanoid-Dir 30M steps, ratio 0.02, batch 32, MLP [128, 128, 128]); elsewhere these entries are that

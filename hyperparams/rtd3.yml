@@ -2,9 +2,9 @@
 # The CartPole ids have discrete actions: they are in rsacd.yml.
 #
 # Status of the entries
-# - Verified by a run on this machine's CPU: none yet. The Pendulum entries are the CPU-sized sanity
-#   configuration the core's learning benchmark (benchmarks/learning.py) runs; its figures are measured
-#   there (docs/benchmarks.md) and are to be copied here once available.
+# - Verified by a run on this machine's CPU: PendulumV-v0 (its configuration, run through benchmarks/learning.py
+#   with the same settings: normalised score 0.73 +- 0.09 (3 seeds) at 15k steps, below the 0.9 bar; docs/benchmarks.md). PendulumP-v0 and PendulumOracle-v0 share the entry,
+#   not run with it here.
 # - Every other entry carries the paper's settings UNVERIFIED here (days of CPU per run): the paper's best
 #   single variant for the benchmark (notation rl-encoder-context-inputs, REFERENCE.md section 4), its env
 #   step budget, and its training ratio of gradient steps to env steps (Ni et al. 2022, table of

@@ -5,6 +5,7 @@ The PyBullet / MuJoCo checks are in ``test_zoo_envs_sim.py``.
 
 from __future__ import annotations
 
+import math
 import os
 import subprocess
 import sys
@@ -18,9 +19,10 @@ from gymnasium.utils.env_checker import check_env
 import zoo_envs
 from zoo_envs import evaluate, metrics
 from zoo_envs._deps import MissingSimulatorError, require
-from zoo_envs.point import SemiCircleEnv, WindEnv
+from zoo_envs.point import MAX_STEP, POINT_TASKS, PointTrial, SemiCircleEnv, WindEnv
+from zoo_envs.pomdp import OCCLUSION, PendulumPOMDP, UnitPendulum
 from zoo_envs.tasks import ParamSpace, TaskSource, as_range, range_contains, sample_range
-from zoo_envs.wrappers import KeepIndices, MultiEpisodeTask, UnitActions
+from zoo_envs.wrappers import KeepIndices, MultiEpisodeTask, UnitActions, UnitMap
 
 ROOT = Path(__file__).resolve().parents[1]
 #: the checker's notes on wrapped envs and unbounded boxes are expected here
@@ -153,6 +155,120 @@ def test_keep_indices_and_unit_actions() -> None:
     env = UnitActions(base)
     assert np.allclose(env.action(np.array([1.0])), [2.0]) and np.allclose(env.action(np.array([-5.0])), [-2.0])
     assert np.allclose(env.action(np.array([0.25])), [0.5])
+
+
+# -- fused envs: the same as the generic wrapper stack, step by step ------------------------------------
+def same(a: object, b: object) -> bool:
+    """Exact equality of step / reset results: arrays by dtype, shape, values and zero signs; dicts by key order."""
+    if isinstance(a, dict):
+        return isinstance(b, dict) and list(a) == list(b) and all(same(a[k], b[k]) for k in a)
+    if isinstance(a, tuple):
+        return isinstance(b, tuple) and len(a) == len(b) and all(map(same, a, b))
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        a, b = np.asarray(a), np.asarray(b)
+        return (
+            a.dtype == b.dtype and a.shape == b.shape and np.array_equal(a, b, equal_nan=True)
+            and np.array_equal(np.signbit(a), np.signbit(b))
+        )  # fmt: skip
+    return type(a) is type(b) and (a == b or (a != a and b != b))
+
+
+def probe_actions(rng: np.random.Generator, shape: tuple[int, ...], n: int) -> list:
+    """Actions a policy may send: float32 in range, float64 out of range, lists, the bounds, zeros of both signs."""
+    specials = np.array([-1.0, 1.0, 0.0, -0.0, 1e-8, -1e-40, 1.7, -3.0])
+    out: list = []
+    for t in range(n):
+        kind = t % 5
+        if kind == 0:
+            out.append(rng.uniform(-1.5, 1.5, shape))
+        elif kind == 1:
+            out.append(rng.choice(specials, shape).astype(np.float32))
+        elif kind == 2:
+            out.append(rng.uniform(-1.0, 1.0, shape).tolist())
+        else:
+            out.append(rng.uniform(-1.0, 1.0, shape).astype(np.float32))
+    return out
+
+
+def assert_same_trajectories(fused: gym.Env, generic: gym.Env, seeds: tuple[int, ...], steps: int) -> None:
+    """Seeded resets and the same actions give identical results on both envs, step by step."""
+    assert fused.observation_space == generic.observation_space and fused.action_space == generic.action_space
+    for seed in seeds:
+        assert same(fused.reset(seed=seed), generic.reset(seed=seed))
+        for t, action in enumerate(probe_actions(np.random.default_rng(seed), fused.action_space.shape, steps)):
+            result = fused.step(action)
+            assert same(result, generic.step(action)), (seed, t)
+            if result[2] or result[3]:
+                assert same(fused.reset(), generic.reset())
+
+
+def test_unit_map_fast_paths_match_the_clipped_map() -> None:
+    rng = np.random.default_rng(0)
+    for low, high in (([-2.0], [2.0]), ([-0.1, -0.1], [0.1, 0.1]), ([-0.4, 0.0, 1.0], [0.4, 3.0, 7.5])):
+        box = gym.spaces.Box(np.array(low, np.float32), np.array(high, np.float32), dtype=np.float32)
+        unit = UnitMap(box)
+        for action in probe_actions(rng, box.shape, 300) + [np.full(box.shape, np.nan, np.float32)]:
+            a32 = np.asarray(action, dtype=np.float32)
+            reference = a32 * unit.half + unit.mid  # what UnitActions computes, before its clip
+            clipped = unit(action)
+            assert clipped.dtype == np.float32 and same(clipped, np.clip(reference, box.low, box.high))
+            fast = unit.unclipped(action)
+            assert fast.dtype == np.float32 and np.array_equal(fast, reference, equal_nan=True)
+            assert same(np.array(unit.floats(action), np.float32), fast)  # floats() == unclipped(), exactly
+            if np.any(unit.mid != 0):
+                assert same(fast, reference)  # with a mid the add runs: zero signs too
+    with pytest.raises(TypeError):
+        UnitMap(gym.spaces.Box(-1.0, 2.0, (2,), np.float64)).floats([0.0, 0.0])
+
+
+@pytest.mark.parametrize("kept", [None, "P", "V"])
+def test_fused_pendulum_is_the_generic_stack(kept: str | None) -> None:
+    from gymnasium.envs.classic_control.pendulum import PendulumEnv
+
+    generic: gym.Env = UnitActions(PendulumEnv())
+    fused: gym.Env = UnitPendulum()
+    if kept is not None:
+        generic = KeepIndices(generic, OCCLUSION["Pendulum"][kept])
+        fused = PendulumPOMDP(OCCLUSION["Pendulum"][kept])
+    assert_same_trajectories(fused, generic, seeds=(0, 1, 2), steps=400)
+    made = gym.make(f"Pendulum{kept or 'Oracle'}-v0")
+    assert type(made.unwrapped) is type(fused) and made.observation_space == generic.observation_space
+
+
+@pytest.mark.parametrize("name", sorted(POINT_TASKS))
+@pytest.mark.parametrize("oracle", [False, True])
+def test_fused_point_trial_is_the_generic_stack(name: str, oracle: bool) -> None:
+    cls, draw, n_train, n_eval, horizon, k = POINT_TASKS[name]
+
+    def core() -> gym.Env:
+        return cls(TaskSource(draw, n_train, n_eval))
+
+    generic = MultiEpisodeTask(core(), horizon, k, unit_actions=True, oracle=oracle)  # the env's own step
+    fused = PointTrial(core(), horizon, k, oracle)
+    assert_same_trajectories(fused, generic, seeds=(0, 3), steps=2 * horizon * k + 7)
+    made = gym.make(f"{name}{'Oracle' if oracle else ''}-v0")
+    assert isinstance(made.env.env.env, PointTrial) and made.observation_space == generic.observation_space
+
+
+@pytest.mark.parametrize("cls", [SemiCircleEnv, WindEnv])
+def test_point_float_dynamics_match_the_numpy_formula(cls: type) -> None:
+    """The bare env's step on Python floats is the numpy step: clip, add drift, distance reward, float32 obs."""
+    _, draw, n_train, n_eval, _, _ = POINT_TASKS[cls.__name__.removesuffix("Env")]
+    env = cls(TaskSource(draw, n_train, n_eval))
+    rng = np.random.default_rng(1)
+    for seed in range(3):
+        obs, info = env.reset(seed=seed)
+        pos = env._pos
+        assert obs.dtype == np.float32 and same(obs, pos.astype(np.float32))
+        task = info["task"]
+        goal = task if cls is SemiCircleEnv else np.array([0.0, 1.0])
+        drift = np.zeros(2) if cls is SemiCircleEnv else task
+        for action in probe_actions(rng, (2,), 80) + [np.array([np.nan, 0.5])]:  # NaN last: it sticks
+            move = np.minimum(np.maximum(np.asarray(action, dtype=np.float64) * 0.2, -MAX_STEP), MAX_STEP)
+            pos = pos + move + drift
+            distance = math.hypot(pos[0] - goal[0], pos[1] - goal[1])
+            expected = (pos.astype(np.float32), float(distance <= env.goal_radius), False, False, {"distance": distance})
+            assert same(env.step(np.asarray(action, dtype=np.float64) * 0.2), expected)
 
 
 # -- task sampling -------------------------------------------------------------------------------

@@ -287,6 +287,58 @@ def test_meta_mujoco_rewards_on_constructed_states(env_id: str) -> None:
     env.close()
 
 
+def reference_task_reward(task: np.ndarray, info: dict, forward_weight: float, speed: bool) -> float:
+    """The task reward as the wrapper stack computed it, on the v5 env's numpy scalars."""
+    w = tuple(float(x) for x in task)
+    vx, vy = info["x_velocity"], info.get("y_velocity", 0.0)
+    progress = -abs(vx - w[0]) if speed else vx * w[0] + (vy * w[1] if len(w) > 1 else 0.0)
+    costs = info.get("reward_ctrl", 0.0) + info.get("reward_contact", 0.0) + info.get("reward_survive", 0.0)
+    return float(forward_weight * progress + costs)
+
+
+@pytest.mark.parametrize(
+    ("env_id", "robot", "kwargs", "forward_weight"),
+    [
+        ("CheetahVelOracle-v0", "HalfCheetah", {"ctrl_cost_weight": 0.05}, 1.0),
+        ("AntDirOracle-v0", "Ant", {}, 1.0),
+        ("HumanoidDirOracle-v0", "Humanoid", {}, 1.25),
+    ],
+)
+def test_velocity_trial_is_the_generic_stack(env_id: str, robot: str, kwargs: dict, forward_weight: float) -> None:
+    """One trial step by step vs the bare v5 robot under UnitActions: obs + task + bit, reward, infos, flags."""
+    from zoo_envs.mujoco_meta import _v5_class
+    from zoo_envs.wrappers import UnitActions, unit_actions
+
+    trial = gym.make(env_id)
+    bare = unit_actions(_v5_class(robot)(**kwargs))
+    assert isinstance(bare, UnitActions) == (robot == "Humanoid")  # the two others act in [-1, 1] already
+    obs, info = trial.reset(seed=5)
+    bare_obs, bare_info = bare.reset(seed=5)
+    # The task draw used the robot's generator: continue the bare robot from the same state.
+    bare.unwrapped.np_random.bit_generator.state = trial.unwrapped.np_random.bit_generator.state
+    task = info["task"]
+    assert np.array_equal(obs, np.concatenate((bare_obs, task, [0.0]))) and obs.dtype == bare_obs.dtype
+    assert {k: v for k, v in info.items() if k not in ("task", "inner_done", "inner_episode")}.keys() == bare_info.keys()
+    rng = np.random.default_rng(0)
+    speed = robot == "HalfCheetah"  # the CheetahVel id: a target speed
+    for _ in range(2 * 200):
+        action = rng.uniform(-1.2, 1.2, trial.action_space.shape).astype(np.float32)
+        obs, reward, terminated, truncated, info = trial.step(action)
+        bare_obs, base_reward, bare_terminated, _, bare_info = bare.step(action)
+        assert type(reward) is float and reward == reference_task_reward(task, bare_info, forward_weight, speed)
+        assert info["base_reward"] == base_reward and np.array_equal(info["task"], task)
+        assert all(np.array_equal(info[k], v) for k, v in bare_info.items())
+        if info["inner_done"]:
+            if terminated or truncated:
+                break
+            assert np.array_equal(info["inner_terminal_observation"], np.concatenate((bare_obs, task)))
+            bare_obs, _ = bare.reset()  # the trial's inner reset (same task)
+        assert np.array_equal(obs, np.concatenate((bare_obs, task, [float(info["inner_done"])])))
+        assert not terminated or bare_terminated
+    trial.close()
+    bare.close()
+
+
 def test_cheetah_vel_trial_is_two_inner_episodes_on_one_task() -> None:
     env = gym.make("CheetahVelOracle-v0")
     obs, info = env.reset(seed=0)

@@ -21,16 +21,19 @@ import numpy as np
 
 from zoo_envs._deps import require
 from zoo_envs.tasks import Draw, HasTask, TaskSource, keep_task, strip_task_options
-from zoo_envs.wrappers import meta_trial
+from zoo_envs.wrappers import MultiEpisodeTask
 
 HORIZON, EPISODES_PER_TASK = 200, 2
 
 
-class VelocityTask(HasTask, gym.Wrapper):
-    """Replace a v5 locomotion env's reward by a task-conditioned velocity reward.
+class VelocityTrial(HasTask, MultiEpisodeTask):
+    """Meta-RL trial on a v5 locomotion env with a task-conditioned velocity reward, in one layer.
 
     ``mode="speed"``: g = -|v_x - task[0]|; ``mode="direction"``: g = (v_x, v_y)[:dim] . task.
-    A task is drawn from ``tasks`` at every reset unless ``options={"keep_task": True}``.
+    A task is drawn from ``tasks`` at every outer reset (a new trial), kept on the inner resets;
+    ``info["base_reward"]`` is the v5 env's own reward, ``info["task"]`` the task. The trial
+    itself (k inner episodes, unit actions, task and done bit in the observation) is
+    :class:`~zoo_envs.wrappers.MultiEpisodeTask`'s; this class supplies its inner step and reset.
     """
 
     def __init__(
@@ -40,25 +43,36 @@ class VelocityTask(HasTask, gym.Wrapper):
         mode: str,
         bounds: tuple[np.ndarray, np.ndarray],
         forward_weight: float = 1.0,
+        *,
+        horizon: int = HORIZON,
+        k: int = EPISODES_PER_TASK,
+        oracle: bool = False,
     ) -> None:
-        super().__init__(env)
         if mode not in ("speed", "direction"):
             raise ValueError(mode)
         self.tasks, self.mode, self.forward_weight = tasks, mode, float(forward_weight)
-        self._init_task(*bounds)
+        self._speed = mode == "speed"
+        self._init_task(*bounds)  # before the trial's init, which reads the task bounds (oracle)
         self._weights: tuple[float, ...] = tuple(self._task)
+        super().__init__(env, horizon, k, unit_actions=True, oracle=oracle)
 
     def task_reward(self, vx: float, vy: float, info: dict[str, Any]) -> float:
-        """Reward of a step with planar velocity (vx, vy) and the v5 env's cost terms in ``info``."""
+        """Reward of a step with planar velocity (vx, vy) and the v5 env's cost terms in ``info``.
+
+        On Python floats: the v5 terms are numpy float32 / float64 scalars, whose mixed arithmetic
+        costs microseconds a step; converted first, every sum and product is the same IEEE one.
+        """
         w = self._weights
-        if self.mode == "speed":
+        vx = float(vx)
+        if self._speed:
             progress = -abs(vx - w[0])
         else:
-            progress = vx * w[0] + (vy * w[1] if len(w) > 1 else 0.0)
-        costs = info.get("reward_ctrl", 0.0) + info.get("reward_contact", 0.0) + info.get("reward_survive", 0.0)
-        return float(self.forward_weight * progress + costs)
+            progress = vx * w[0] + (float(vy) * w[1] if len(w) > 1 else 0.0)
+        get = info.get
+        costs = float(get("reward_ctrl", 0.0)) + float(get("reward_contact", 0.0)) + float(get("reward_survive", 0.0))
+        return self.forward_weight * progress + costs
 
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[Any, dict]:
+    def _inner_reset(self, seed: int | None, options: dict[str, Any] | None) -> tuple[Any, dict]:
         """Reset the robot; draw a new task unless asked to keep it."""
         obs, info = self.env.reset(seed=seed, options=strip_task_options(options))
         if not keep_task(options):
@@ -67,9 +81,10 @@ class VelocityTask(HasTask, gym.Wrapper):
         info["task"] = self._task.copy()  # a fresh object per info, as gymnasium asks
         return obs, info
 
-    def step(self, action: Any) -> tuple[Any, float, bool, bool, dict]:
+    def _inner_step(self, action: Any) -> tuple[Any, float, bool, bool, dict]:
         """Step the robot and recompute the reward for the current task."""
-        obs, base_reward, terminated, truncated, info = self.env.step(action)
+        native = action if self._unit is None else self._unit(action)
+        obs, base_reward, terminated, truncated, info = self.env.step(native)
         reward = self.task_reward(info["x_velocity"], info.get("y_velocity", 0.0), info)
         info["base_reward"], info["task"] = base_reward, self._task.copy()
         return obs, reward, terminated, truncated, info
@@ -115,19 +130,19 @@ def make_meta_mujoco(
 ) -> gym.Env:
     """One of ``CheetahVel``, ``CheetahDir``, ``AntDir``, ``HumanoidDir`` as a 2 x 200-step trial env."""
     unit_box = (-np.ones(2), np.ones(2))
+    trial = {"oracle": oracle, "horizon": HORIZON, "k": EPISODES_PER_TASK}
     if name == "CheetahVel":
         robot = _v5_class("HalfCheetah")(ctrl_cost_weight=0.05, render_mode=render_mode)
         tasks = TaskSource(_speeds, 100, 20, split, task_seed)
-        env = VelocityTask(robot, tasks, "speed", (np.zeros(1), np.full(1, 3.0)))
-    elif name == "CheetahDir":
+        return VelocityTrial(robot, tasks, "speed", (np.zeros(1), np.full(1, 3.0)), **trial)
+    if name == "CheetahDir":
         robot = _v5_class("HalfCheetah")(ctrl_cost_weight=0.05, render_mode=render_mode)
-        env = VelocityTask(robot, TaskSource(_signs), "direction", (-np.ones(1), np.ones(1)))
-    elif name == "AntDir":
+        return VelocityTrial(robot, TaskSource(_signs), "direction", (-np.ones(1), np.ones(1)), **trial)
+    if name == "AntDir":
         robot = _v5_class("Ant")(render_mode=render_mode)
-        env = VelocityTask(robot, TaskSource(_ant_directions(direction_mode)), "direction", unit_box)
-    elif name == "HumanoidDir":
+        return VelocityTrial(robot, TaskSource(_ant_directions(direction_mode)), "direction", unit_box, **trial)
+    if name == "HumanoidDir":
         robot = _v5_class("Humanoid")(render_mode=render_mode)
-        env = VelocityTask(robot, TaskSource(_circle_directions), "direction", unit_box, forward_weight=1.25)
-    else:
-        raise ValueError(f"unknown meta-RL MuJoCo task {name!r}")
-    return meta_trial(env, oracle, HORIZON, EPISODES_PER_TASK)
+        tasks = TaskSource(_circle_directions)
+        return VelocityTrial(robot, tasks, "direction", unit_box, forward_weight=1.25, **trial)
+    raise ValueError(f"unknown meta-RL MuJoCo task {name!r}")

@@ -6,9 +6,14 @@ full observation (the hidden state is exactly what the occlusion removed).
 
 from __future__ import annotations
 
-import gymnasium as gym
+from collections.abc import Sequence
+from typing import Any
 
-from zoo_envs.wrappers import KeepIndices, unit_actions
+import gymnasium as gym
+import numpy as np
+from gymnasium.envs.classic_control.pendulum import PendulumEnv
+
+from zoo_envs.wrappers import KeepIndices, UnitMap, as_slice, kept_entries, unit_actions
 
 #: robot -> {"P": kept indices, "V": kept indices} of the full observation (REFERENCE.md, section 3).
 #: PyBullet layout: [z - z0, sin, cos (angle to target), 0.3 vx, 0.3 vy, 0.3 vz, roll, pitch],
@@ -32,6 +37,48 @@ OCCLUSION: dict[str, dict[str, tuple[int, ...]]] = {
 BULLET_ROBOTS = ("Hopper", "Walker", "Ant", "Cheetah")
 
 
+class UnitPendulum(PendulumEnv):
+    """Pendulum with unit torques: ``UnitActions(PendulumEnv())`` as one env (the oracle id).
+
+    Pendulum clips the torque to ``[-max_torque, max_torque]`` itself, which is the clip
+    UnitActions would do, so one numpy multiply maps the action (see
+    :attr:`~zoo_envs.wrappers.UnitMap.unclipped`); tests pin the two step by step.
+    """
+
+    def __init__(self, render_mode: str | None = None) -> None:
+        super().__init__(render_mode=render_mode)
+        unit = UnitMap(self.action_space)
+        self.action_space = unit.space
+        self._native = unit.unclipped
+
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
+        """Pendulum's step with the unit action mapped onto its torque range."""
+        return PendulumEnv.step(self, self._native(action))
+
+
+class PendulumPOMDP(UnitPendulum):
+    """Pendulum with unit torques and only the ``kept`` observation entries: one env, no wrappers.
+
+    ``KeepIndices(UnitActions(PendulumEnv()), kept)`` as one env (tests pin it): the kept
+    entries are a basic slice (a view) of the fresh array Pendulum builds for each observation.
+    """
+
+    def __init__(self, kept: Sequence[int], render_mode: str | None = None) -> None:
+        super().__init__(render_mode=render_mode)
+        indices, self.observation_space = kept_entries(self.observation_space, kept)
+        self._kept = as_slice(indices) or indices
+
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
+        """Pendulum's step with the unit action mapped onto its torque range; the kept entries."""
+        obs, reward, terminated, truncated, info = PendulumEnv.step(self, self._native(action))
+        return obs[self._kept], reward, terminated, truncated, info
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, dict]:
+        """Pendulum's reset; the kept entries."""
+        obs, info = PendulumEnv.reset(self, seed=seed, options=options)
+        return obs[self._kept], info
+
+
 def make_base(robot: str, render_mode: str | None = None) -> gym.Env:
     """The full-observation env ``robot`` wraps, without a time limit (the registry adds it)."""
     if robot in BULLET_ROBOTS:
@@ -39,8 +86,6 @@ def make_base(robot: str, render_mode: str | None = None) -> gym.Env:
 
         return make_bullet(robot, render_mode=render_mode)
     if robot == "Pendulum":
-        from gymnasium.envs.classic_control.pendulum import PendulumEnv
-
         return PendulumEnv(render_mode=render_mode)
     if robot == "CartPole":
         from gymnasium.envs.classic_control.cartpole import CartPoleEnv
@@ -52,11 +97,15 @@ def make_base(robot: str, render_mode: str | None = None) -> gym.Env:
 def make_pomdp(robot: str, kept: str | None = None, render_mode: str | None = None) -> gym.Env:
     """``robot`` with only the ``kept`` ("P" or "V") entries observed; ``None`` = oracle (full).
 
-    Continuous actions are exposed in [-1, 1].
+    Continuous actions are exposed in [-1, 1]. Pendulum is :class:`UnitPendulum` /
+    :class:`PendulumPOMDP`, fused: its step is about 30 microseconds, which the two generic
+    wrappers slowed by a quarter.
     """
-    env = unit_actions(make_base(robot, render_mode=render_mode))
-    if kept is None:
-        return env
-    if kept not in ("P", "V"):
+    if kept not in ("P", "V", None):
         raise ValueError(f"kept must be 'P', 'V' or None, got {kept!r}")
-    return KeepIndices(env, OCCLUSION[robot][kept])
+    if robot == "Pendulum":
+        if kept is None:
+            return UnitPendulum(render_mode=render_mode)
+        return PendulumPOMDP(OCCLUSION[robot][kept], render_mode=render_mode)
+    env = unit_actions(make_base(robot, render_mode=render_mode))
+    return env if kept is None else KeepIndices(env, OCCLUSION[robot][kept])
