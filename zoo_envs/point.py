@@ -29,7 +29,7 @@ class PointRobotEnv(HasTask, gym.Env):
     """2-D point robot, sparse goal reward; subclasses define the task (goal or wind) and the start.
 
     Native actions (the box [-0.1, 0.1]^2). The dynamics are :meth:`move`, on Python floats (the
-    numpy version of this step cost 3 to 4 times as much); :class:`PointTrial` drives the same
+    numpy version of this step cost about twice as much); :class:`PointTrial` drives the same
     :meth:`move` with unit actions. ``_pos`` (read as a copy, set as a whole) and ``_task`` may be
     set directly (tests do).
     """
