@@ -111,7 +111,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--steps", type=int, default=1000, help="env steps per measurement")
     parser.add_argument("--rounds", type=int, default=7, help="base / wrapped measurement pairs")
-    parser.add_argument("--ids", nargs="*", default=None, help="ids to measure (default: every registered id)")
+    parser.add_argument("--ids", nargs="*", default=None, help="ids to measure (default: every id that wraps an upstream env)")
     parser.add_argument("--out", default=None, help="also write the table to this file")
     parser.add_argument(
         "--point-base", choices=("trial", "native"), default="trial",
@@ -120,7 +120,9 @@ def main() -> None:
     args = parser.parse_args()
     rows = ["| id | wraps | base steps/s | wrapped steps/s | wrapped / base |", "|---|---|---:|---:|---:|"]
     print("\n".join(rows), flush=True)
-    for env_id in args.ids or zoo_envs.ENV_IDS:
+    # the credit-assignment envs are written from scratch: no upstream env to compare with
+    default_ids = [i for i in zoo_envs.ENV_IDS if zoo_envs.FAMILY_OF[i] != "credit"]
+    for env_id in args.ids or default_ids:
         label, base, wrapped, ratio = measure(env_id, args.steps, args.rounds, args.point_base == "native")
         rows.append(f"| `{env_id}` | {label} | {base:,.0f} | {wrapped:,.0f} | {ratio:.2f} |")
         print(rows[-1], flush=True)

@@ -62,12 +62,14 @@ def main() -> None:
     runs = load_runs(args.results)
     budget = {key: int(max(t.max() for t, _ in curves)) for key, curves in runs.items()}
     r_random = random_return("PendulumOracle-v0")
+    oracle_id = "PendulumOracle-v0"
     oracle = {
-        fam: np.mean([final_performance(t, r, budget[(fam, "PendulumOracle-v0")]) for t, r in runs[(fam, "PendulumOracle-v0")]])
+        fam: np.mean([final_performance(t, r, budget[(fam, oracle_id)]) for t, r in runs[(fam, oracle_id)]])
         for fam in ("td3", "sac")
-        if (fam, "PendulumOracle-v0") in runs
+        if (fam, oracle_id) in runs
     }
-    print(f"R_random = {r_random:.1f} (uniform random actions, 20 episodes); R_oracle = " + ", ".join(f"{k} {v:.1f}" for k, v in oracle.items()))
+    oracles = ", ".join(f"{k} {v:.1f}" for k, v in oracle.items())
+    print(f"R_random = {r_random:.1f} (uniform random actions, 20 episodes); R_oracle = {oracles}")
     print("| env | agent | seeds | env steps | final return (mean ± std) | normalised score (mean ± std) |")
     print("|---|---|---|---|---|---|")
     for (algo, env), curves in sorted(runs.items(), key=lambda kv: (kv[0][1], kv[0][0])):

@@ -8,8 +8,10 @@
 #   with target entropy 0.7 log|A|, solved in about 10k steps;
 #   learning_starts = its 5 random warm-up episodes (at most 1000 steps).
 #   Run as typed: python -m rl_zoo3.train --algo rsacd --env CartPoleV-v0
-# - The temporal credit-assignment tasks (Delayed-Catch, Key-to-Door: sacd-lstm-full-o, fixed temperature 0.1,
-#   2.5M / 4M steps) are not registered yet: add their entries with their env ids.
+# - The temporal credit-assignment tasks carry the paper's settings (UNVERIFIED at full size here):
+#   sacd-lstm-max-o (whole-episode context, observations only), CNN embedders (CnnLstmPolicy), RNN 128,
+#   MLP [128, 128], batch 32, gamma 0.99, FIXED temperature 0.1, Delayed-Catch 2.5M / Key-to-Door 4M env steps
+#   (the paper's result budgets), ratio 1/4 (5M env steps : 1.25M gradient steps in its table).
 # Oracle ids use the settings of their counterpart. Conventions, env_wrapper and search_space: as in rtd3.yml.
 
 default: &default
@@ -40,3 +42,19 @@ CartPoleV-v0: &cartpole
         history_inputs: oar
 CartPoleP-v0: *cartpole
 CartPoleOracle-v0: *cartpole
+
+# ---- temporal credit assignment (pixel observations): sacd-lstm-max-o, fixed temperature 0.1, ratio 1/4
+DelayedCatch-v0: &credit
+  <<: *default
+  n_timesteps: !!float 2.5e6
+  policy: CnnLstmPolicy
+  policy_kwargs: "dict(history_inputs='o', rnn_hidden_size=128, net_arch=[128, 128])"
+  context_length: -1
+  batch_size: 32
+  gamma: 0.99
+  ent_coef: 0.1
+  train_freq: 4
+  gradient_steps: 1
+KeyToDoor-v0:
+  <<: *credit
+  n_timesteps: !!float 4e6

@@ -76,10 +76,10 @@ CheetahOracle-v0: *pomdp_bullet
 # The reference code reached about -190 on Pendulum-V after about 30k steps (TD3-LSTM, context 64, batch 32).
 PendulumV-v0: &pendulum
   <<: *default
-  n_timesteps: 15000
+  n_timesteps: 30000
   policy: MlpLstmPolicy
   policy_kwargs: "dict(history_inputs='oar', rnn_hidden_size=64, net_arch=[64, 64])"
-  context_length: 16
+  context_length: 32
   learning_starts: 1000
   batch_size: 32
   gamma: 0.9

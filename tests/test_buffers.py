@@ -245,7 +245,9 @@ def test_bad_arguments():
         with pytest.raises(ValueError, match="context_length"):
             SequenceReplayBuffer(100, space, space, context_length=bad)
     with pytest.raises(ValueError, match="flat Box"):
-        SequenceReplayBuffer(100, spaces.Box(0, 255, (3, 8, 8), np.uint8), space)
+        SequenceReplayBuffer(100, spaces.Box(0.0, 1.0, (3, 8, 8), np.float32), space)
+    with pytest.raises(ValueError, match="image observations"):
+        SequenceReplayBuffer(100, spaces.Box(0, 255, (3, 8, 8), np.uint8), space, history_columns="r")
 
 
 def test_sampling_normalises_with_vecnormalize():

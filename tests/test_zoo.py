@@ -313,7 +313,7 @@ def test_yaml_files_cover_every_env_id():
     continuous, discrete = set(_entries("rtd3")) - {"default"}, set(_entries("rsacd")) - {"default"}
     assert set(_entries("rsac")) - {"default"} == continuous
     assert continuous | discrete == set(zoo_envs.ENV_IDS) and not continuous & discrete
-    assert discrete == {"CartPoleOracle-v0", "CartPoleP-v0", "CartPoleV-v0"}
+    assert discrete == {"CartPoleOracle-v0", "CartPoleP-v0", "CartPoleV-v0", "DelayedCatch-v0", "KeyToDoor-v0"}
 
 
 #: (algo, env id) -> the paper's variant and budget:

@@ -47,8 +47,11 @@ HORIZONS = {
     **{f"{r}Generalize{g}-v0": 1000 for r in ("Hopper", "Cheetah") for g in "DRE"},
 }  # fmt: skip
 
+#: ids without an oracle (temporal credit assignment; tested in ``test_credit_envs.py``)
+NO_ORACLE_IDS = ["DelayedCatch-v0", "KeyToDoor-v0"]
+
 SIM_FREE = ["PendulumP-v0", "PendulumV-v0", "PendulumOracle-v0", "CartPoleP-v0", "CartPoleV-v0", "CartPoleOracle-v0",
-            "SemiCircle-v0", "SemiCircleOracle-v0", "Wind-v0", "WindOracle-v0"]  # fmt: skip
+            "SemiCircle-v0", "SemiCircleOracle-v0", "Wind-v0", "WindOracle-v0", *NO_ORACLE_IDS]  # fmt: skip
 
 
 def rollout(env: gym.Env, seed: int, steps: int) -> tuple[list[np.ndarray], list[float]]:
@@ -76,7 +79,8 @@ def test_registry_has_every_issue_id_with_an_oracle_and_horizon() -> None:
         oracle = zoo_envs.ORACLE_OF[env_id]
         assert oracle in zoo_envs.ENV_IDS and gym.spec(oracle).max_episode_steps == spec.max_episode_steps
         assert zoo_envs.FAMILY_OF[oracle] == zoo_envs.FAMILY_OF[env_id]
-    assert set(zoo_envs.ENV_IDS) == set(ISSUE_IDS) | set(zoo_envs.ORACLE_OF.values())
+    assert set(zoo_envs.ENV_IDS) == set(ISSUE_IDS) | set(zoo_envs.ORACLE_OF.values()) | set(NO_ORACLE_IDS)
+    assert not set(NO_ORACLE_IDS) & set(zoo_envs.ORACLE_OF)
 
 
 def test_import_and_spec_lookup_import_no_heavy_module() -> None:

@@ -28,7 +28,8 @@ pytestmark = [
     pytest.mark.filterwarnings("ignore:.*observation space (minimum|maximum) value is"),
 ]
 
-SIM_IDS = [i for i in zoo_envs.ENV_IDS if not i.startswith(("Pendulum", "CartPole", "SemiCircle", "Wind"))]
+SIMULATOR_FREE = ("Pendulum", "CartPole", "SemiCircle", "Wind", "DelayedCatch", "KeyToDoor")
+SIM_IDS = [i for i in zoo_envs.ENV_IDS if not i.startswith(SIMULATOR_FREE)]
 BULLET_ROBOTS = tuple(BULLET_CLASSES)
 
 

@@ -46,3 +46,17 @@ class CueEnv(gym.Env):
         terminated = self.terminate_at is not None and self.t >= self.terminate_at
         truncated = self.t >= self.horizon and not terminated
         return self._obs(), reward, terminated, truncated, {"inner_done": self.t % self.inner_length == 0}
+
+
+class ImageCueEnv(CueEnv):
+    """:class:`CueEnv` seen through a channels-last uint8 image: the cue lights a corner at t=0 only."""
+
+    def __init__(self, image_shape: tuple[int, int, int] = (7, 7, 1), **kwargs) -> None:
+        super().__init__(**kwargs)
+        self.observation_space = spaces.Box(0, 255, image_shape, np.uint8)
+
+    def _obs(self) -> np.ndarray:
+        obs = np.zeros(self.observation_space.shape, np.uint8)
+        if self.t == 0:
+            obs[(0, 0) if self.cue > 0 else (-1, -1)] = 255
+        return obs

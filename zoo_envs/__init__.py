@@ -17,14 +17,23 @@ __all__ = ["ENV_IDS", "FAMILY_OF", "ORACLE_OF"]
 ENV_IDS: list[str] = []
 #: env id -> id of its oracle variant (hidden state / task parameters observed)
 ORACLE_OF: dict[str, str] = {}
-#: env id -> benchmark family: "pomdp", "meta", "robust" or "generalize"
+#: env id -> benchmark family: "pomdp", "meta", "robust", "generalize" or "credit"
 FAMILY_OF: dict[str, str] = {}
 
 
 def _register(
-    env_id: str, family: str, entry_point: str, max_episode_steps: int, oracle_id: str | None = None, /, **kwargs: Any
+    env_id: str,
+    family: str,
+    entry_point: str,
+    max_episode_steps: int | None,
+    oracle_id: str | None = None,
+    /,
+    **kwargs: Any,
 ) -> None:
-    """Register ``env_id`` (with env ``kwargs``) once; re-imports and reloads are harmless."""
+    """Register ``env_id`` (with env ``kwargs``) once; re-imports and reloads are harmless.
+
+    ``max_episode_steps=None`` adds no ``TimeLimit`` (for envs that end their own episodes).
+    """
     if env_id not in registry:
         register(id=env_id, entry_point=entry_point, max_episode_steps=max_episode_steps, kwargs=kwargs)
     if env_id not in ENV_IDS:
@@ -75,3 +84,13 @@ for _robot in ("Hopper", "Cheetah"):
             f"{_robot}Generalize{_range}", "generalize", "zoo_envs.bullet:make_generalize", 1000,
             robot=_robot, param_range=_range,
         )  # fmt: skip
+
+# Temporal credit assignment: no simulator, discrete actions, no oracle. Each env terminates its
+# own episode at a fixed length (Delayed-Catch 7 x runs = 280 steps, Key-to-Door 15 + 60 + 10 = 85
+# at most), so no TimeLimit is added: size kwargs (``gym.make("DelayedCatch-v0", runs=5)``) may
+# change the length without a time limit cutting it short.
+_register("DelayedCatch-v0", "credit", "zoo_envs.credit:DelayedCatchEnv", None, None, runs=40)
+_register(
+    "KeyToDoor-v0", "credit", "zoo_envs.credit:KeyToDoorEnv", None, None,
+    key_steps=15, distractor_steps=60, door_steps=10,
+)  # fmt: skip

@@ -13,6 +13,8 @@ What it runs, by family of ``--env`` (the id the model was trained on):
 - robust: ``--n-tasks`` episodes, each with freshly drawn dynamics; average and worst-10 % return.
 - generalize: ``--n-tasks`` episodes on each test range of the training range (R: R and E;
   D: D, R and E); success rates and interpolation / extrapolation.
+- credit: ``--n-tasks`` episodes; average return (Delayed-Catch: catches per episode) and, for
+  Key-to-Door, the door-opening success rate (the last step's ``info["door_opened"]``).
 Episodes follow the recurrent predict contract (``state=None`` and ``episode_start=True`` at every
 episode start, the returned state fed back), which plain SB3 models accept and ignore.
 """
@@ -36,6 +38,7 @@ from zoo_envs import metrics
 ALGOS: dict[str, str] = {
     "rtd3": "sb3_recurrent_offpolicy:RecurrentTD3",
     "rsac": "sb3_recurrent_offpolicy:RecurrentSAC",
+    "rsacd": "sb3_recurrent_offpolicy:RecurrentSACD",
     "td3": "stable_baselines3:TD3",
     "sac": "stable_baselines3:SAC",
 }
@@ -115,7 +118,7 @@ def evaluate(
         if train_range in metrics.EXTRAPOLATION_TESTS:
             out.update(metrics.generalization_metrics(train_range, rates))
         return out
-    options: Callable[[int], dict | None] = lambda i: None
+    options: Callable[[int], dict | None] = lambda i: None  # noqa: E731
     n = n_tasks
     if family == "meta":
         kwargs.setdefault("split", "eval")
@@ -125,10 +128,12 @@ def evaluate(
         if fixed is not None:
             n = len(fixed)
             options = lambda i: {"task_index": i}  # noqa: E731
-    returns, _ = run_episodes(model, partial(gym.make, env_id, **kwargs), n, seed, options, deterministic)
+    returns, infos = run_episodes(model, partial(gym.make, env_id, **kwargs), n, seed, options, deterministic)
     out.update(n_episodes=n, average_return=metrics.average_return(returns), returns=returns)
     if family == "robust":
         out.update(metrics.robust_metrics(returns))
+    elif family == "credit":
+        out.update(metrics.credit_metrics(returns, infos))
     return out
 
 

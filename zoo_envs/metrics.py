@@ -4,6 +4,8 @@
   100 evaluation tasks (MRPO's protocol).
 - Generalization: success rates; interpolation = train R / test R, extrapolation = train R /
   test E, or train D / test R and E (averaged), following SunBlaze.
+- Temporal credit assignment: average return for Delayed-Catch (the return is the number of
+  catches), door-opening success rate (the last step's ``info["door_opened"]``) for Key-to-Door.
 - Final performance = mean of an evaluation curve over the last 20 % of the env steps;
   normalized return = (R - R_min) / (R_max - R_min).
 """
@@ -12,6 +14,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -71,6 +74,19 @@ def generalization_metrics(train_range: str, success_by_test_range: Mapping[str,
     return out
 
 
+def door_success_rate(final_infos: Sequence[Mapping[str, Any]]) -> float:
+    """Key-to-Door success rate: the fraction of episodes whose last info says the door was opened."""
+    return success_rate([bool(info.get("door_opened", False)) for info in final_infos])
+
+
+def credit_metrics(returns: Sequence[float], final_infos: Sequence[Mapping[str, Any]]) -> dict[str, float]:
+    """Average return and, for Key-to-Door episodes (infos with ``door_opened``), the door-opening success rate."""
+    out = {"average_return": average_return(returns)}
+    if any("door_opened" in info for info in final_infos):
+        out["success_rate"] = door_success_rate(final_infos)
+    return out
+
+
 def final_performance(
     steps: Sequence[float], values: Sequence[float], fraction: float = 0.2, total_steps: float | None = None
 ) -> float:
@@ -125,4 +141,6 @@ PAPER_RESULTS: dict[str, dict[str, float]] = {
     "WalkerRobust-v0": {"average_return": 1807.0, "worst10_return": 766.0},
     "CheetahGeneralizeR-v0": {"interpolation": 0.989, "extrapolation": 0.656},
     "HopperGeneralizeR-v0": {"interpolation": 0.757, "extrapolation": 0.299},
+    "DelayedCatch-v0": {"average_return": 39.8},
+    "KeyToDoor-v0": {"success_rate": 0.996},
 }

@@ -16,6 +16,7 @@ import numpy as np
 import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.buffers import BaseBuffer, ReplayBuffer
+from stable_baselines3.common.preprocessing import is_image_space
 from stable_baselines3.common.vec_env import VecNormalize
 
 from sb3_recurrent_offpolicy.common.history import split_history_columns
@@ -161,19 +162,23 @@ class SequenceReplayBuffer(ReplayBuffer):
     ) -> None:
         # BaseBuffer, not ReplayBuffer.__init__: that one allocates obs and next_obs arrays at once.
         BaseBuffer.__init__(self, buffer_size, observation_space, action_space, device, n_envs=n_envs)
-        if not (isinstance(observation_space, spaces.Box) and len(observation_space.shape) == 1):
+        image = is_image_space(observation_space)
+        if not (isinstance(observation_space, spaces.Box) and (len(observation_space.shape) == 1 or image)):
             raise ValueError(
-                f"SequenceReplayBuffer supports flat Box observation spaces, got {observation_space}: "
+                f"SequenceReplayBuffer supports flat Box observation spaces and uint8 images, got {observation_space}: "
                 "flatten the observations (gymnasium.wrappers.FlattenObservation)."
             )
         if set(history_columns) - set("rd") or len(set(history_columns)) != len(history_columns):
             raise ValueError(f"history_columns={history_columns!r} must be '', 'r', 'd' or 'rd'")
+        if image and history_columns:
+            raise ValueError(f"history_columns={history_columns!r} cannot be appended to image observations")
         self.buffer_size = max(buffer_size // n_envs, 2)  # slots per column
         self.optimize_memory_usage = False  # the SB3 flag's purpose is built in; keep SB3's truncation logic off
         self.handle_timeout_termination = handle_timeout_termination
         self.context_length = check_context_length(context_length)
         self.history_columns = history_columns
-        self.obs_dim = observation_space.shape[0] - len(history_columns)
+        # one stored observation, without the appended history columns: (obs_dim,) or an image's shape
+        self.obs_shape = observation_space.shape if image else (observation_space.shape[0] - len(history_columns),)
         self.obs_dtype = observation_space.dtype
         self.discrete = isinstance(action_space, spaces.Discrete)
         # a discrete action takes the smallest unsigned integer type that holds it
@@ -193,7 +198,7 @@ class SequenceReplayBuffer(ReplayBuffer):
 
     def _allocate(self) -> None:
         shape = (self.buffer_size, self.n_envs)
-        self.observations = np.zeros((*shape, self.obs_dim), dtype=self.obs_dtype)
+        self.observations = np.zeros((*shape, *self.obs_shape), dtype=self.obs_dtype)
         self.actions = np.zeros((*shape, self.action_dim), dtype=self.action_dtype)
         self.rewards = np.zeros(shape, dtype=np.float32)
         self.terminated = np.zeros(shape, dtype=bool)
@@ -205,7 +210,7 @@ class SequenceReplayBuffer(ReplayBuffer):
     def bytes_per_slot(self) -> int:
         """Bytes of storage per slot (observation, action, reward, termination flag, done bit)."""
         per_value = [
-            (self.obs_dim, np.dtype(self.obs_dtype)),
+            (int(np.prod(self.obs_shape)), np.dtype(self.obs_dtype)),
             (self.action_dim, np.dtype(self.action_dtype)),
             (1, np.dtype(np.float32)),
             (1, np.dtype(bool)),
@@ -238,10 +243,9 @@ class SequenceReplayBuffer(ReplayBuffer):
         if not self._allocated:
             self._allocate()
         n_extra = len(self.history_columns)
-        obs, extra = split_history_columns(np.asarray(obs, dtype=self.obs_dtype).reshape(self.n_envs, -1), n_extra)
-        next_obs, next_extra = split_history_columns(
-            np.asarray(next_obs, dtype=self.obs_dtype).reshape(self.n_envs, -1), n_extra
-        )
+        stored_shape = (self.n_envs, *self.obs_shape[:-1], self.obs_shape[-1] + n_extra)
+        obs, extra = split_history_columns(np.asarray(obs, dtype=self.obs_dtype).reshape(stored_shape), n_extra)
+        next_obs, next_extra = split_history_columns(np.asarray(next_obs, dtype=self.obs_dtype).reshape(stored_shape), n_extra)
         action = np.asarray(action).reshape(self.n_envs, self.action_dim)
         reward = np.asarray(reward, dtype=np.float32).reshape(self.n_envs)
         done = np.asarray(done, dtype=bool).reshape(self.n_envs)

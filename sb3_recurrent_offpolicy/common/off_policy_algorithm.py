@@ -15,9 +15,10 @@ from stable_baselines3.common.callbacks import BaseCallback, CallbackList, EvalC
 from stable_baselines3.common.noise import ActionNoise
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.preprocessing import is_image_space, is_image_space_channels_first
 from stable_baselines3.common.save_util import load_from_zip_file
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
-from stable_baselines3.common.vec_env import VecEnv
+from stable_baselines3.common.vec_env import VecEnv, VecTransposeImage
 
 from sb3_recurrent_offpolicy.common.buffers import SequenceReplayBuffer, check_context_length
 from sb3_recurrent_offpolicy.common.history import DEFAULT_HISTORY_INPUTS, HistoryInputs, HistoryWrapper, history_columns_of
@@ -74,6 +75,13 @@ def prepare_env(env: GymEnv | str, history: HistoryInputs, layout: str | None = 
             + (_wrapper_fix(history) if isinstance(env, VecEnv) else f"wrap it with HistoryWrapper(env, {('o' + need)!r}).")
         )
     return env, found
+
+
+def model_space(space: spaces.Space) -> spaces.Space:
+    """The space a model sees for an env's ``space``: channels-last images are transposed, as SB3 does."""
+    if is_image_space(space) and not is_image_space_channels_first(space):  # type: ignore[arg-type]
+        return VecTransposeImage.transpose_space(space)  # type: ignore[arg-type]
+    return space
 
 
 def _iter_callbacks(callback: BaseCallback):
@@ -230,7 +238,7 @@ class RecurrentOffPolicyAlgorithm(OffPolicyAlgorithm):
             history = _history_of(data.get("policy_kwargs"))
             env, _ = prepare_env(env, history, data["policy_kwargs"].get("history_columns", history.env_columns))
             for name in ("observation_space", "action_space"):
-                if getattr(env, name) != data[name]:
+                if model_space(getattr(env, name)) != data[name]:
                     raise ValueError(
                         f"Cannot load this {cls.__name__} onto the given env: its {name} {getattr(env, name)} differs "
                         f"from the model's {data[name]}. Pass the env the model was trained on (with history_inputs="
@@ -256,7 +264,7 @@ class RecurrentOffPolicyAlgorithm(OffPolicyAlgorithm):
     def _init_callback(self, callback: Any, progress_bar: bool = False) -> BaseCallback:
         callback = super()._init_callback(callback, progress_bar)
         for child in _iter_callbacks(callback):
-            if isinstance(child, EvalCallback) and child.eval_env.observation_space != self.observation_space:
+            if isinstance(child, EvalCallback) and model_space(child.eval_env.observation_space) != self.observation_space:
                 raise ValueError(
                     f"The EvalCallback's eval_env gives observations {child.eval_env.observation_space}, but this model "
                     f"reads {self.observation_space} (history_inputs={self.history_inputs!r}): create the eval env with "

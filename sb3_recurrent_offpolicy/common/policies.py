@@ -9,6 +9,7 @@ import numpy as np
 import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.preprocessing import is_image_space, is_image_space_channels_first
 from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
 from torch import nn
 
@@ -33,10 +34,17 @@ def check_spaces(
     if not isinstance(action_space, action_space_type):
         kind, hint = _ACTION_SPACE_HINTS[action_space_type]
         raise ValueError(f"{algorithm} needs {kind} action space, got {action_space}. {hint}")
+    if is_image_space(observation_space):
+        if history_columns:
+            raise ValueError(
+                f"{algorithm}: HistoryWrapper columns {history_columns!r} (previous reward / done bit) cannot be "
+                f"appended to image observations {observation_space}: use history_inputs 'o' or 'oa' with images."
+            )
+        return
     if not (isinstance(observation_space, spaces.Box) and len(observation_space.shape) == 1):
         raise ValueError(
-            f"{algorithm} supports flat Box observation spaces for now, got {observation_space}: flatten "
-            "the observations first (gymnasium.wrappers.FlattenObservation)."
+            f"{algorithm} supports flat Box observations and uint8 images ((H, W, C) or (C, H, W), values 0..255), "
+            f"got {observation_space}: flatten other observations first (gymnasium.wrappers.FlattenObservation)."
         )
     if observation_space.shape[0] <= len(history_columns):
         raise ValueError(
@@ -63,7 +71,8 @@ class RecurrentOffPolicyPolicy(BasePolicy):
     never modified, and it is reset for environments whose ``episode_start`` is True.
 
     :param observation_space: flat Box observation space (with the columns of a ``HistoryWrapper``
-        appended when ``history_inputs`` has ``r`` or ``d``)
+        appended when ``history_inputs`` has ``r`` or ``d``), or a channels-first uint8 image space
+        (``Cnn*Policy`` embeds it with a CNN, ``Mlp*Policy`` flattens it)
     :param action_space: Box action space
     :param lr_schedule: learning rate schedule
     :param net_arch: hidden sizes of the MLP heads, a list for both or ``dict(pi=[...], qf=[...])``
@@ -91,6 +100,8 @@ class RecurrentOffPolicyPolicy(BasePolicy):
     action_space_type: type[spaces.Space] = spaces.Box
     #: RNN type when ``rnn_type`` is not given (the ``MlpGruPolicy`` aliases set ``"gru"``)
     default_rnn_type = "lstm"
+    #: embed image observations with a CNN (the ``Cnn*Policy`` aliases)
+    cnn = False
 
     def __init__(
         self,
@@ -127,6 +138,17 @@ class RecurrentOffPolicyPolicy(BasePolicy):
                 f"(history_columns={self.history_columns!r}): wrap the env with HistoryWrapper(env, {history_inputs!r})."
             )
         check_spaces(type(self).__name__, observation_space, action_space, self.history_columns, self.action_space_type)
+        image = is_image_space(observation_space)
+        if self.cnn and not image:
+            raise ValueError(
+                f"{type(self).__name__} embeds image observations with a CNN, but got {observation_space}: use the "
+                "Mlp*Policy aliases (e.g. MlpLstmPolicy) for vector observations."
+            )
+        if image and not is_image_space_channels_first(observation_space):
+            raise ValueError(
+                f"{type(self).__name__} reads channels-first images, got {observation_space}: wrap the VecEnv with "
+                "VecTransposeImage (the algorithms do it for you)."
+            )
         if net_arch is None:
             net_arch = [256, 256]
         self.net_arch = net_arch
@@ -138,7 +160,8 @@ class RecurrentOffPolicyPolicy(BasePolicy):
         )
         self.shared_encoder = shared_encoder
         self.n_critics = n_critics
-        self.obs_dim = observation_space.shape[0] - len(self.history_columns)
+        # the observation without the appended history columns: (obs_dim,) or (C, H, W)
+        self.obs_shape = observation_space.shape if image else (observation_space.shape[0] - len(self.history_columns),)
         # size of the action vectors the networks read: the action itself, or a one-hot of a discrete action
         self.action_dim = (
             int(action_space.n) if isinstance(action_space, spaces.Discrete) else int(np.prod(action_space.shape))
@@ -148,20 +171,21 @@ class RecurrentOffPolicyPolicy(BasePolicy):
     # ------------------------------------------------------------------------------ building
     def make_encoder(self) -> HistoryEncoder:
         return HistoryEncoder(
-            self.obs_dim,
+            self.obs_shape,
             self.action_dim,
             self.history,
             self.history_columns,
             self.rnn_type,
             self.rnn_hidden_size,
             **self.embed_dims,
+            cnn=self.cnn,
         )
 
     def make_actor(self, encoder: HistoryEncoder) -> RecurrentNetwork:
         raise NotImplementedError
 
     def make_critic(self, encoder: HistoryEncoder) -> RecurrentCritic:
-        return RecurrentCritic(encoder, self.obs_dim, self.action_dim, self.qf_arch, self.n_critics)
+        return RecurrentCritic(encoder, self.action_dim, self.qf_arch, self.n_critics)
 
     def _build(self, lr_schedule: Schedule) -> None:
         actor_encoder = self.make_encoder()
@@ -223,6 +247,8 @@ class RecurrentOffPolicyPolicy(BasePolicy):
         return hidden, tensors[-1]
 
     def _check_observation(self, observation: np.ndarray) -> None:
+        if len(self.observation_space.shape) > 1:  # images: SB3's obs_to_tensor checks (and transposes) them
+            return
         expected = self.observation_space.shape[0]
         if isinstance(observation, dict) or np.shape(observation)[-1:] != (expected,):
             columns = self.history_columns

@@ -5,6 +5,10 @@ previous reward/done bit, then a one-layer LSTM or GRU), re-embeds the current o
 in the critic, the current action) as a shortcut, and feeds both to MLP heads. In training every
 network runs its RNN once over a whole window; in acting it runs one step at a time from the state
 it is given.
+
+Observations are flat vectors or images ``(C, H, W)`` with values in [0, 255] (stored as uint8).
+:func:`observation_features` turns either into a flat feature vector: vectors as they are, images
+through :class:`CnnFeatures` (``Cnn*Policy``) or scaled and flattened (``Mlp*Policy``).
 """
 
 from __future__ import annotations
@@ -29,6 +33,57 @@ def check_rnn_type(rnn_type: str) -> str:
     return rnn_type
 
 
+class CnnFeatures(nn.Module):
+    """Convolutional features of images ``(..., C, H, W)`` with values in [0, 255], scaled to [0, 1].
+
+    Tiny grids (the credit-assignment tasks' 7x7 and 5x5 views: shorter side below 36 pixels) get two
+    3x3 convolutions of stride 1 (16 and 32 channels, zero-padded when the side is below 5); larger
+    images get the Nature-DQN stack (8x8/4, 4x4/2, 3x3/1 with 32, 64, 64 channels).
+
+    :param image_shape: ``(C, H, W)``
+    """
+
+    def __init__(self, image_shape: tuple[int, ...]) -> None:
+        super().__init__()
+        channels, height, width = image_shape
+        if min(height, width) < 36:
+            padding = 1 if min(height, width) < 5 else 0
+            layers = [nn.Conv2d(channels, 16, 3, padding=padding), nn.ReLU(), nn.Conv2d(16, 32, 3, padding=padding)]
+        else:
+            layers = [nn.Conv2d(channels, 32, 8, stride=4), nn.ReLU(), nn.Conv2d(32, 64, 4, stride=2), nn.ReLU()]
+            layers.append(nn.Conv2d(64, 64, 3))
+        self.convs = nn.Sequential(*layers, nn.ReLU(), nn.Flatten())
+        self.image_shape = tuple(image_shape)
+        with th.no_grad():
+            self.features_dim = int(self.convs(th.zeros(1, *image_shape)).shape[1])
+
+    def forward(self, images: th.Tensor) -> th.Tensor:
+        batch_shape = images.shape[:-3]
+        features = self.convs(images.reshape(-1, *self.image_shape) / 255.0)
+        return features.reshape(*batch_shape, self.features_dim)
+
+
+class ScaledFlatten(nn.Module):
+    """Images ``(..., C, H, W)`` in [0, 255] as flat vectors in [0, 1] (``Mlp*Policy`` on image observations)."""
+
+    def forward(self, images: th.Tensor) -> th.Tensor:
+        return images.flatten(-3) / 255.0
+
+
+def observation_features(obs_shape: tuple[int, ...], cnn: bool) -> tuple[nn.Module, int]:
+    """The module that turns observations ``(..., *obs_shape)`` into flat features, and their size.
+
+    :param obs_shape: ``(obs_dim,)`` for vectors, ``(C, H, W)`` for images
+    :param cnn: use :class:`CnnFeatures` for images (else :class:`ScaledFlatten`)
+    """
+    if len(obs_shape) == 1:
+        return nn.Identity(), int(obs_shape[0])
+    if cnn:
+        module = CnnFeatures(obs_shape)
+        return module, module.features_dim
+    return ScaledFlatten(), int(math.prod(obs_shape))
+
+
 def mlp(input_dim: int, net_arch: list[int], output_dim: int) -> nn.Sequential:
     """Linear+ReLU layers of sizes ``net_arch``, then a linear output layer."""
     layers: list[nn.Module] = []
@@ -42,7 +97,7 @@ def mlp(input_dim: int, net_arch: list[int], output_dim: int) -> nn.Sequential:
 class HistoryEncoder(nn.Module):
     """Embed ``(o_t, a_{t-1}, [r_{t-1}, d_{t-1}])`` and run one RNN layer over the sequence.
 
-    :param obs_dim: observation size without the appended history columns
+    :param obs_shape: observation shape without the appended history columns: ``(obs_dim,)`` or ``(C, H, W)``
     :param action_dim: action size
     :param history: which history inputs to read
     :param history_columns: the columns appended to the observations (a superset of what ``history`` reads)
@@ -51,11 +106,12 @@ class HistoryEncoder(nn.Module):
     :param obs_embed_dim: observation embedding size
     :param action_embed_dim: previous-action embedding size (used with ``a``)
     :param reward_embed_dim: previous-reward/done-bit embedding size (used with ``r`` or ``d``)
+    :param cnn: embed image observations with :class:`CnnFeatures` (else scaled and flattened)
     """
 
     def __init__(
         self,
-        obs_dim: int,
+        obs_shape: tuple[int, ...],
         action_dim: int,
         history: HistoryInputs,
         history_columns: str,
@@ -64,13 +120,16 @@ class HistoryEncoder(nn.Module):
         obs_embed_dim: int = 32,
         action_embed_dim: int = 16,
         reward_embed_dim: int = 16,
+        cnn: bool = False,
     ) -> None:
         super().__init__()
+        self.obs_shape, self.cnn = tuple(obs_shape), cnn
         self.n_columns = len(history_columns)
         self.read_columns = [history_columns.index(c) for c in history.env_columns]
         self.rnn_type = check_rnn_type(rnn_type)
         self.hidden_size = hidden_size
-        self.obs_embed = nn.Linear(obs_dim, obs_embed_dim)
+        self.obs_features, features_dim = observation_features(self.obs_shape, cnn)
+        self.obs_embed = nn.Linear(features_dim, obs_embed_dim)
         self.action_embed = nn.Linear(action_dim, action_embed_dim) if history.action else None
         self.reward_embed = nn.Linear(len(self.read_columns), reward_embed_dim) if self.read_columns else None
         input_size = (
@@ -88,7 +147,7 @@ class HistoryEncoder(nn.Module):
     ) -> tuple[th.Tensor, RNNHidden]:
         """RNN outputs ``(B, T, hidden)`` and the final hidden state, from a zero state if ``hidden`` is None."""
         obs, columns = split_history_columns(observations, self.n_columns)
-        embeddings = [F.relu(self.obs_embed(obs))]
+        embeddings = [F.relu(self.obs_embed(self.obs_features(obs)))]
         if self.action_embed is not None:
             embeddings.append(F.relu(self.action_embed(prev_actions)))
         if self.reward_embed is not None:
@@ -99,12 +158,21 @@ class HistoryEncoder(nn.Module):
 
 
 class RecurrentNetwork(nn.Module):
-    """Base of the actors and critics: an encoder plus the current-input shortcut embedding."""
+    """Base of the actors and critics: an encoder plus the current-input shortcut embedding.
 
-    def __init__(self, encoder: HistoryEncoder, shortcut_in: int, shortcut_dim: int) -> None:
+    The shortcut has its own observation features (its own CNN for images), so that it is part of
+    the head parameters, frozen with them (:meth:`head_parameters`).
+
+    :param encoder: the history encoder
+    :param extra_in: size of the current inputs joined to the observation features (the action in a critic)
+    :param shortcut_dim: shortcut embedding size
+    """
+
+    def __init__(self, encoder: HistoryEncoder, extra_in: int, shortcut_dim: int) -> None:
         super().__init__()
         self.encoder = encoder
-        self.shortcut = nn.Linear(shortcut_in, shortcut_dim)
+        self.shortcut_features, features_dim = observation_features(encoder.obs_shape, encoder.cnn)
+        self.shortcut = nn.Linear(features_dim + extra_in, shortcut_dim)
 
     def memory(self, observations: th.Tensor, prev_actions: th.Tensor) -> th.Tensor:
         """RNN outputs ``h_0 .. h_{T-1}`` over a whole window, from a zero state."""
@@ -112,7 +180,8 @@ class RecurrentNetwork(nn.Module):
 
     def head_input(self, memory: th.Tensor, *current: th.Tensor) -> th.Tensor:
         """``[h_t, relu(W [o_t, (a_t)])]``: the RNN output joined by the shortcut of the current inputs."""
-        current = (split_history_columns(current[0], self.encoder.n_columns)[0], *current[1:])
+        obs = split_history_columns(current[0], self.encoder.n_columns)[0]
+        current = (self.shortcut_features(obs), *current[1:])
         return th.cat([memory, F.relu(self.shortcut(th.cat(current, dim=-1)))], dim=-1)
 
     def head_parameters(self) -> list[nn.Parameter]:
@@ -127,13 +196,12 @@ class RecurrentCritic(RecurrentNetwork):
     def __init__(
         self,
         encoder: HistoryEncoder,
-        obs_dim: int,
         action_dim: int,
         net_arch: list[int],
         n_critics: int = 2,
         shortcut_dim: int = 64,
     ) -> None:
-        super().__init__(encoder, obs_dim + action_dim, shortcut_dim)
+        super().__init__(encoder, action_dim, shortcut_dim)
         self.q_heads = nn.ModuleList(mlp(encoder.hidden_size + shortcut_dim, net_arch, 1) for _ in range(n_critics))
 
     def q_values(self, memory: th.Tensor, observations: th.Tensor, actions: th.Tensor) -> list[th.Tensor]:
@@ -149,10 +217,8 @@ class RecurrentCritic(RecurrentNetwork):
 class DeterministicActor(RecurrentNetwork):
     """TD3 actor: ``a_t = tanh(MLP(h_t, o_t))``."""
 
-    def __init__(
-        self, encoder: HistoryEncoder, obs_dim: int, action_dim: int, net_arch: list[int], shortcut_dim: int = 32
-    ) -> None:
-        super().__init__(encoder, obs_dim, shortcut_dim)
+    def __init__(self, encoder: HistoryEncoder, action_dim: int, net_arch: list[int], shortcut_dim: int = 32) -> None:
+        super().__init__(encoder, 0, shortcut_dim)
         self.head = mlp(encoder.hidden_size + shortcut_dim, net_arch, action_dim)
 
     def act(self, memory: th.Tensor, observations: th.Tensor, deterministic: bool = True) -> th.Tensor:
@@ -166,10 +232,8 @@ class DeterministicActor(RecurrentNetwork):
 class SquashedGaussianActor(RecurrentNetwork):
     """SAC actor: ``a_t = tanh(u)``, ``u ~ N(mu(h_t, o_t), sigma(h_t, o_t))``, with its log-probability."""
 
-    def __init__(
-        self, encoder: HistoryEncoder, obs_dim: int, action_dim: int, net_arch: list[int], shortcut_dim: int = 32
-    ) -> None:
-        super().__init__(encoder, obs_dim, shortcut_dim)
+    def __init__(self, encoder: HistoryEncoder, action_dim: int, net_arch: list[int], shortcut_dim: int = 32) -> None:
+        super().__init__(encoder, 0, shortcut_dim)
         self.latent = mlp(encoder.hidden_size + shortcut_dim, net_arch[:-1], net_arch[-1]) if net_arch else nn.Identity()
         latent_dim = net_arch[-1] if net_arch else encoder.hidden_size + shortcut_dim
         self.mu = nn.Linear(latent_dim, action_dim)
@@ -201,10 +265,8 @@ class SquashedGaussianActor(RecurrentNetwork):
 class CategoricalActor(RecurrentNetwork):
     """SAC-Discrete actor: a softmax policy ``pi(.|h_t) = softmax(MLP(h_t, o_t))``."""
 
-    def __init__(
-        self, encoder: HistoryEncoder, obs_dim: int, n_actions: int, net_arch: list[int], shortcut_dim: int = 32
-    ) -> None:
-        super().__init__(encoder, obs_dim, shortcut_dim)
+    def __init__(self, encoder: HistoryEncoder, n_actions: int, net_arch: list[int], shortcut_dim: int = 32) -> None:
+        super().__init__(encoder, 0, shortcut_dim)
         self.head = mlp(encoder.hidden_size + shortcut_dim, net_arch, n_actions)
 
     def log_probs(self, memory: th.Tensor, observations: th.Tensor) -> th.Tensor:
@@ -225,13 +287,12 @@ class DiscreteCritic(RecurrentNetwork):
     def __init__(
         self,
         encoder: HistoryEncoder,
-        obs_dim: int,
         n_actions: int,
         net_arch: list[int],
         n_critics: int = 2,
         shortcut_dim: int = 32,
     ) -> None:
-        super().__init__(encoder, obs_dim, shortcut_dim)
+        super().__init__(encoder, 0, shortcut_dim)
         self.q_heads = nn.ModuleList(mlp(encoder.hidden_size + shortcut_dim, net_arch, n_actions) for _ in range(n_critics))
 
     def q_values(self, memory: th.Tensor, observations: th.Tensor) -> list[th.Tensor]:

@@ -10,7 +10,7 @@ class RecurrentSACPolicy(RecurrentOffPolicyPolicy):
     actor: SquashedGaussianActor
 
     def make_actor(self, encoder: HistoryEncoder) -> SquashedGaussianActor:
-        return SquashedGaussianActor(encoder, self.obs_dim, self.action_dim, self.pi_arch)
+        return SquashedGaussianActor(encoder, self.action_dim, self.pi_arch)
 
 
 #: LSTM encoders (the default).
@@ -21,3 +21,16 @@ class MlpGruPolicy(RecurrentSACPolicy):
     """:class:`RecurrentSACPolicy` with GRU encoders."""
 
     default_rnn_type = "gru"
+
+
+class CnnLstmPolicy(RecurrentSACPolicy):
+    """:class:`RecurrentSACPolicy` with LSTM encoders and CNN embedders of image observations."""
+
+    cnn = True
+
+
+class CnnGruPolicy(RecurrentSACPolicy):
+    """:class:`RecurrentSACPolicy` with GRU encoders and CNN embedders of image observations."""
+
+    default_rnn_type = "gru"
+    cnn = True

@@ -13,7 +13,7 @@ from stable_baselines3.common.type_aliases import GymEnv, Schedule
 
 from sb3_recurrent_offpolicy.common.off_policy_algorithm import RecurrentOffPolicyAlgorithm
 from sb3_recurrent_offpolicy.common.utils import frozen, masked_mean, polyak_update
-from sb3_recurrent_offpolicy.rsac.policies import MlpGruPolicy, MlpLstmPolicy, RecurrentSACPolicy
+from sb3_recurrent_offpolicy.rsac.policies import CnnGruPolicy, CnnLstmPolicy, MlpGruPolicy, MlpLstmPolicy, RecurrentSACPolicy
 
 
 class RecurrentSAC(RecurrentOffPolicyAlgorithm):
@@ -23,7 +23,8 @@ class RecurrentSAC(RecurrentOffPolicyAlgorithm):
     once over the ``T + 1`` observations, which gives both the actions of the actor loss and the
     next actions of the target.
 
-    :param policy: ``"MlpLstmPolicy"``, ``"MlpGruPolicy"`` or a policy class
+    :param policy: ``"MlpLstmPolicy"``, ``"MlpGruPolicy"``, ``"CnnLstmPolicy"`` / ``"CnnGruPolicy"`` (image
+        observations) or a policy class
     :param env: the environment (a gymnasium env, an env id or a VecEnv)
     :param learning_rate: learning rate of all optimisers (a number or a schedule)
     :param buffer_size: replay buffer size in slots (transitions plus one per episode)
@@ -52,7 +53,12 @@ class RecurrentSAC(RecurrentOffPolicyAlgorithm):
     :param _init_setup_model: build the networks at construction (False when loading)
     """
 
-    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {"MlpLstmPolicy": MlpLstmPolicy, "MlpGruPolicy": MlpGruPolicy}
+    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {
+        "MlpLstmPolicy": MlpLstmPolicy,
+        "MlpGruPolicy": MlpGruPolicy,
+        "CnnLstmPolicy": CnnLstmPolicy,
+        "CnnGruPolicy": CnnGruPolicy,
+    }
     policy: RecurrentSACPolicy
 
     def __init__(

@@ -1,4 +1,10 @@
-from sb3_recurrent_offpolicy.rsacd.policies import MlpGruPolicy, MlpLstmPolicy, RecurrentSACDPolicy
+from sb3_recurrent_offpolicy.rsacd.policies import (
+    CnnGruPolicy,
+    CnnLstmPolicy,
+    MlpGruPolicy,
+    MlpLstmPolicy,
+    RecurrentSACDPolicy,
+)
 from sb3_recurrent_offpolicy.rsacd.rsacd import RecurrentSACD
 
-__all__ = ["MlpGruPolicy", "MlpLstmPolicy", "RecurrentSACD", "RecurrentSACDPolicy"]
+__all__ = ["CnnGruPolicy", "CnnLstmPolicy", "MlpGruPolicy", "MlpLstmPolicy", "RecurrentSACD", "RecurrentSACDPolicy"]

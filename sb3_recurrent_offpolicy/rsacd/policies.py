@@ -18,10 +18,10 @@ class RecurrentSACDPolicy(RecurrentOffPolicyPolicy):
     action_space_type = spaces.Discrete
 
     def make_actor(self, encoder: HistoryEncoder) -> CategoricalActor:
-        return CategoricalActor(encoder, self.obs_dim, self.action_dim, self.pi_arch)
+        return CategoricalActor(encoder, self.action_dim, self.pi_arch)
 
     def make_critic(self, encoder: HistoryEncoder) -> DiscreteCritic:  # type: ignore[override]
-        return DiscreteCritic(encoder, self.obs_dim, self.action_dim, self.qf_arch, self.n_critics)
+        return DiscreteCritic(encoder, self.action_dim, self.qf_arch, self.n_critics)
 
 
 #: LSTM encoders (the default).
@@ -32,3 +32,16 @@ class MlpGruPolicy(RecurrentSACDPolicy):
     """:class:`RecurrentSACDPolicy` with GRU encoders."""
 
     default_rnn_type = "gru"
+
+
+class CnnLstmPolicy(RecurrentSACDPolicy):
+    """:class:`RecurrentSACDPolicy` with LSTM encoders and CNN embedders of image observations."""
+
+    cnn = True
+
+
+class CnnGruPolicy(RecurrentSACDPolicy):
+    """:class:`RecurrentSACDPolicy` with GRU encoders and CNN embedders of image observations."""
+
+    default_rnn_type = "gru"
+    cnn = True

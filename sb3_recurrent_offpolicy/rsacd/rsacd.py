@@ -13,7 +13,13 @@ from stable_baselines3.common.type_aliases import GymEnv, Schedule
 
 from sb3_recurrent_offpolicy.common.utils import masked_mean, polyak_update
 from sb3_recurrent_offpolicy.rsac.rsac import RecurrentSAC
-from sb3_recurrent_offpolicy.rsacd.policies import MlpGruPolicy, MlpLstmPolicy, RecurrentSACDPolicy
+from sb3_recurrent_offpolicy.rsacd.policies import (
+    CnnGruPolicy,
+    CnnLstmPolicy,
+    MlpGruPolicy,
+    MlpLstmPolicy,
+    RecurrentSACDPolicy,
+)
 
 
 def soft_value(pi: th.Tensor, log_pi: th.Tensor, q: th.Tensor, ent_coef: th.Tensor) -> th.Tensor:
@@ -47,7 +53,12 @@ class RecurrentSACD(RecurrentSAC):
     The other parameters are :class:`RecurrentSAC`'s (``action_noise`` does not apply).
     """
 
-    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {"MlpLstmPolicy": MlpLstmPolicy, "MlpGruPolicy": MlpGruPolicy}
+    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {
+        "MlpLstmPolicy": MlpLstmPolicy,
+        "MlpGruPolicy": MlpGruPolicy,
+        "CnnLstmPolicy": CnnLstmPolicy,
+        "CnnGruPolicy": CnnGruPolicy,
+    }
     policy: RecurrentSACDPolicy  # type: ignore[assignment]
     action_space_type = spaces.Discrete
 

@@ -12,7 +12,7 @@ class RecurrentTD3Policy(RecurrentOffPolicyPolicy):
     has_actor_target = True
 
     def make_actor(self, encoder: HistoryEncoder) -> DeterministicActor:
-        return DeterministicActor(encoder, self.obs_dim, self.action_dim, self.pi_arch)
+        return DeterministicActor(encoder, self.action_dim, self.pi_arch)
 
 
 #: LSTM encoders (the default).
@@ -23,3 +23,16 @@ class MlpGruPolicy(RecurrentTD3Policy):
     """:class:`RecurrentTD3Policy` with GRU encoders."""
 
     default_rnn_type = "gru"
+
+
+class CnnLstmPolicy(RecurrentTD3Policy):
+    """:class:`RecurrentTD3Policy` with LSTM encoders and CNN embedders of image observations."""
+
+    cnn = True
+
+
+class CnnGruPolicy(RecurrentTD3Policy):
+    """:class:`RecurrentTD3Policy` with GRU encoders and CNN embedders of image observations."""
+
+    default_rnn_type = "gru"
+    cnn = True

@@ -14,7 +14,7 @@ from torch import nn
 
 from sb3_recurrent_offpolicy.common.off_policy_algorithm import RecurrentOffPolicyAlgorithm
 from sb3_recurrent_offpolicy.common.utils import frozen, masked_mean, polyak_update
-from sb3_recurrent_offpolicy.rtd3.policies import MlpGruPolicy, MlpLstmPolicy, RecurrentTD3Policy
+from sb3_recurrent_offpolicy.rtd3.policies import CnnGruPolicy, CnnLstmPolicy, MlpGruPolicy, MlpLstmPolicy, RecurrentTD3Policy
 
 
 class RecurrentTD3(RecurrentOffPolicyAlgorithm):
@@ -23,7 +23,8 @@ class RecurrentTD3(RecurrentOffPolicyAlgorithm):
     Each update samples ``batch_size`` windows of ``context_length`` steps and runs every RNN once
     over the window. Defaults follow the paper (no policy delay, exploration noise 0.1).
 
-    :param policy: ``"MlpLstmPolicy"``, ``"MlpGruPolicy"`` or a policy class
+    :param policy: ``"MlpLstmPolicy"``, ``"MlpGruPolicy"``, ``"CnnLstmPolicy"`` / ``"CnnGruPolicy"`` (image
+        observations) or a policy class
     :param env: the environment (a gymnasium env, an env id or a VecEnv)
     :param learning_rate: learning rate of both optimisers (a number or a schedule)
     :param buffer_size: replay buffer size in slots (transitions plus one per episode)
@@ -53,7 +54,12 @@ class RecurrentTD3(RecurrentOffPolicyAlgorithm):
     :param _init_setup_model: build the networks at construction (False when loading)
     """
 
-    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {"MlpLstmPolicy": MlpLstmPolicy, "MlpGruPolicy": MlpGruPolicy}
+    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {
+        "MlpLstmPolicy": MlpLstmPolicy,
+        "MlpGruPolicy": MlpGruPolicy,
+        "CnnLstmPolicy": CnnLstmPolicy,
+        "CnnGruPolicy": CnnGruPolicy,
+    }
     policy: RecurrentTD3Policy
 
     def __init__(
