@@ -4,24 +4,29 @@ Writes ``<out>/<algo>_<env>_s<seed>/evaluations.npz`` (SB3's EvalCallback format
 returns of ``--eval-episodes`` episodes) and ``time.txt`` (wall seconds).
 
 usage: python benchmarks/learning.py --algo rtd3 --env PendulumV-v0 --seed 0 [--steps 20000] [--out DIR]
-Algorithms: rtd3, rsac (recurrent, CPU-sized config below), td3, sac (SB3's MlpPolicy, same gamma/lr/budget).
+       python benchmarks/learning.py --algo rsacd --env DelayedCatch-v0 --env-kwargs '{"runs": 5}' --seed 0
+Algorithms: rtd3, rsac (recurrent, CPU-sized config below), td3, sac (SB3's MlpPolicy, same gamma/lr/budget);
+rsacd (the paper's credit-assignment settings, below) and dqn (SB3's DQN, Markovian) on discrete-action envs.
+The run folder is ``<algo>_<env><tag>_s<seed>``; ``--tag`` names an ``--env-kwargs`` variant (e.g. ``-runs5``).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import time
 
 import gymnasium as gym
 import torch as th
-from stable_baselines3 import SAC, TD3
+from stable_baselines3 import DQN, SAC, TD3
 from stable_baselines3.common.callbacks import EvalCallback
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.noise import NormalActionNoise
 
 import zoo_envs  # noqa: F401  (registers the env ids)
 from sb3_recurrent_offpolicy import RecurrentSAC, RecurrentTD3
+from sb3_recurrent_offpolicy.rsacd import RecurrentSACD
 
 #: The CPU-sized recurrent configuration of the sanity benchmarks (the paper's sizes are 128 / [256, 256] / batch 64).
 #: ``--history`` and ``--context`` override the history inputs and the window length.
@@ -34,6 +39,32 @@ RECURRENT = dict(
     policy_kwargs=dict(rnn_hidden_size=64, net_arch=[64, 64], history_inputs="oar"),
 )
 MARKOV = dict(learning_rate=3e-4, gamma=0.9, batch_size=256, learning_starts=1000, policy_kwargs=dict(net_arch=[64, 64]))
+#: RecurrentSACD on the pixel credit-assignment tasks: the paper's sacd-lstm-max-o (CNN embedders, batch 32,
+#: gamma 0.99, fixed temperature 0.1, whole-episode context, ratio 1/4), CPU-sized: RNN 64 and MLP [64, 64]
+#: (the paper's 128 / [128, 128] cost about 0.2 s per update on one core of the dev VM).
+CREDIT = dict(
+    learning_rate=3e-4,
+    gamma=0.99,
+    batch_size=32,
+    context_length=-1,
+    learning_starts=1000,
+    ent_coef=0.1,
+    train_freq=4,
+    gradient_steps=1,
+    policy_kwargs=dict(rnn_hidden_size=64, net_arch=[64, 64], history_inputs="o"),
+)
+#: SB3's DQN (Markovian: the current frame only, flattened by MlpPolicy), the same budget and ratio.
+DQN_CONFIG = dict(
+    learning_rate=1e-4,
+    gamma=0.99,
+    batch_size=32,
+    buffer_size=100_000,
+    learning_starts=1000,
+    train_freq=4,
+    target_update_interval=1000,
+    exploration_fraction=0.2,
+    policy_kwargs=dict(net_arch=[64, 64]),
+)
 
 
 def make_model(algo: str, env: gym.Env, seed: int):
@@ -46,12 +77,16 @@ def make_model(algo: str, env: gym.Env, seed: int):
         return TD3("MlpPolicy", env, seed=seed, action_noise=noise, policy_delay=1, **MARKOV)
     if algo == "sac":
         return SAC("MlpPolicy", env, seed=seed, **MARKOV)
+    if algo == "rsacd":
+        return RecurrentSACD("CnnLstmPolicy", env, seed=seed, **CREDIT)
+    if algo == "dqn":
+        return DQN("MlpPolicy", env, seed=seed, **DQN_CONFIG)
     raise ValueError(f"unknown algo {algo!r}")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser()
-    parser.add_argument("--algo", required=True, choices=["rtd3", "rsac", "td3", "sac"])
+    parser.add_argument("--algo", required=True, choices=["rtd3", "rsac", "td3", "sac", "rsacd", "dqn"])
     parser.add_argument("--env", required=True)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--steps", type=int, default=20_000)
@@ -59,19 +94,21 @@ def main() -> None:
     parser.add_argument("--eval-episodes", type=int, default=5)
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--out", default="benchmarks/results/pendulum")
+    parser.add_argument("--env-kwargs", type=json.loads, default={}, help="JSON dict of gym.make kwargs")
+    parser.add_argument("--tag", default="", help="suffix of the env name in the run folder (for --env-kwargs)")
     parser.add_argument("--history", default=None, help="history inputs of the recurrent agents (default: oar)")
     parser.add_argument("--context", type=int, default=None, help="context length of the recurrent agents (default: 16)")
     args = parser.parse_args()
     th.set_num_threads(args.threads)
-    run_dir = os.path.join(args.out, f"{args.algo}_{args.env}_s{args.seed}")
+    run_dir = os.path.join(args.out, f"{args.algo}_{args.env}{args.tag}_s{args.seed}")
     os.makedirs(run_dir, exist_ok=True)
 
     if args.history:
         RECURRENT["policy_kwargs"]["history_inputs"] = args.history
     if args.context:
         RECURRENT["context_length"] = args.context
-    model = make_model(args.algo, Monitor(gym.make(args.env)), args.seed)
-    eval_env = Monitor(gym.make(args.env))
+    model = make_model(args.algo, Monitor(gym.make(args.env, **args.env_kwargs)), args.seed)
+    eval_env = Monitor(gym.make(args.env, **args.env_kwargs))
     if hasattr(model, "wrap_history"):
         eval_env = model.wrap_history(eval_env)
     eval_env.reset(seed=10_000 + args.seed)

@@ -108,3 +108,18 @@ def test_image_observation_errors():
     float_images.observation_space = spaces.Box(0.0, 1.0, (7, 7, 1), np.float32)
     with pytest.raises(ValueError, match="uint8 images"):
         RecurrentSACD("CnnLstmPolicy", float_images, **SMALL)
+
+
+@pytest.mark.parametrize("env_id, kwargs", [("DelayedCatch-v0", dict(runs=2)), ("KeyToDoor-v0", dict(distractor_steps=3))])
+def test_rsacd_cnn_runs_on_the_credit_assignment_envs(env_id, kwargs):
+    import gymnasium as gym
+
+    import zoo_envs  # noqa: F401
+
+    config = {**SMALL, "context_length": -1, "ent_coef": 0.1, "learning_starts": 30}  # > one episode
+    model = RecurrentSACD("CnnLstmPolicy", gym.make(env_id, **kwargs), **config)
+    model.learn(70)
+    batch = model.replay_buffer.sample(2)
+    assert batch.observations.shape[2:] == model.observation_space.shape
+    episode_rewards, _ = evaluate_policy(model, Monitor(gym.make(env_id, **kwargs)), n_eval_episodes=1)
+    assert np.isfinite(episode_rewards)
