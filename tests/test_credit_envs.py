@@ -6,9 +6,6 @@ agent, the key, the apples and the door.
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
 import warnings
 from collections.abc import Callable
 from pathlib import Path
@@ -100,18 +97,6 @@ def test_rgb_array_render_and_bad_modes(env_id: str) -> None:
     for mode in ("human", "ansi"):  # (gym.make would wrap "human" around "rgb_array" itself)
         with pytest.raises(ValueError):
             cls(render_mode=mode)
-
-
-def test_importing_and_making_imports_neither_torch_nor_sb3() -> None:
-    code = (
-        "import sys, gymnasium as gym, zoo_envs\n"
-        "for i in ('DelayedCatch-v0', 'KeyToDoor-v0'):\n"
-        "    env = gym.make(i); env.reset(seed=0); env.step(0)\n"
-        "print(sorted(m for m in ('torch', 'stable_baselines3', 'pybullet', 'mujoco') if m in sys.modules))\n"
-    )
-    env = dict(os.environ, PYTHONPATH=str(ROOT))
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True, cwd=ROOT)
-    assert out.stdout.strip() == "[]"
 
 
 # -- Delayed-Catch -----------------------------------------------------------------------------------

@@ -88,6 +88,8 @@ def test_import_and_spec_lookup_import_no_heavy_module() -> None:
         "import sys, gymnasium as gym, zoo_envs\n"
         "[gym.spec(i) for i in zoo_envs.ENV_IDS]\n"
         "gym.make('PendulumV-v0').reset(seed=0)\n"
+        "for i in ('DelayedCatch-v0', 'KeyToDoor-v0'):\n"
+        "    env = gym.make(i); env.reset(seed=0); env.step(0)\n"
         "print(sorted(m for m in ('torch', 'stable_baselines3', 'pybullet', 'pybullet_envs_gymnasium', 'mujoco')"
         " if m in sys.modules))\n"
     )

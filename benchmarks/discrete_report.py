@@ -1,0 +1,98 @@
+"""Summarise the discrete-action learning runs (CartPole, the credit-assignment tasks): a table and a PNG.
+
+Per run: the final performance (mean of the evaluation curve over the last 20 % of env steps, the
+paper's protocol), the env steps at which the mean evaluation return (or door success) first
+reached the task's bar, and the success rate where the env reports ``is_success``.
+
+usage: python benchmarks/discrete_report.py --results benchmarks/results/zoo benchmarks/results/credit
+                                            [--plot docs/learning_discrete.png]
+"""
+
+from __future__ import annotations
+
+import argparse
+import glob
+import os
+import re
+
+import numpy as np
+
+#: env label (run-folder name) -> (bar on the mean eval return, what it means)
+BARS = {
+    "CartPoleV-v0": (200.0, "return 200 (the horizon)"),
+    "DelayedCatch-v0-runs5": (4.5, "return >= 4.5 of 5"),
+    "KeyToDoor-v0-short": (0.9, "door success >= 0.9"),
+}
+LABEL = {"rsacd": "RecurrentSACD (LSTM)", "dqn": "SB3 DQN (MLP, Markovian)"}
+
+
+def load_runs(results: list[str]) -> dict[tuple[str, str], list[dict[str, np.ndarray]]]:
+    """(algo, env label) -> finished runs (those with time.txt), each the arrays of its evaluations.npz."""
+    runs: dict[tuple[str, str], list] = {}
+    for folder in results:
+        for path in sorted(glob.glob(os.path.join(folder, "*", "evaluations.npz"))):
+            run_dir = os.path.dirname(path)
+            match = re.match(r"(\w+?)_(.+)_s(\d+)$", os.path.basename(run_dir))
+            if match is None or match.group(1) not in LABEL or not os.path.exists(os.path.join(run_dir, "time.txt")):
+                continue
+            data = dict(np.load(path))
+            data["seconds"] = float(open(os.path.join(run_dir, "time.txt")).read())
+            runs.setdefault((match.group(1), match.group(2)), []).append(data)
+    return runs
+
+
+def curve(run: dict[str, np.ndarray], env: str) -> np.ndarray:
+    """The metric per evaluation: door success for Key-to-Door, else the mean return."""
+    if env.startswith("KeyToDoor") and "successes" in run:
+        return run["successes"].mean(axis=1)
+    return run["results"].mean(axis=1)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--results", nargs="+", default=["benchmarks/results/zoo", "benchmarks/results/credit"])
+    parser.add_argument("--plot", default="docs/learning_discrete.png")
+    args = parser.parse_args()
+    runs = load_runs(args.results)
+    print("| env | agent | seeds | env steps | final (mean ± std) | steps to the bar (per seed) | wall s (mean) |")
+    print("|---|---|---|---|---|---|---|")
+    for (algo, env), env_runs in sorted(runs.items(), key=lambda kv: (kv[0][1], kv[0][0])):
+        bar = BARS.get(env, (np.inf, ""))[0]
+        finals, reached = [], []
+        for run in env_runs:
+            steps, values = run["timesteps"], curve(run, env)
+            finals.append(values[steps >= 0.8 * steps.max()].mean())
+            hit = np.flatnonzero(values >= bar)
+            reached.append(str(int(steps[hit[0]])) if len(hit) else "not reached")
+        budget = int(max(run["timesteps"].max() for run in env_runs))
+        seconds = np.mean([run["seconds"] for run in env_runs])
+        print(
+            f"| {env} | {LABEL[algo]} | {len(env_runs)} | {budget} | {np.mean(finals):.2f} ± {np.std(finals):.2f} "
+            f"| {', '.join(reached)} | {seconds:.0f} |"
+        )
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    envs = sorted({env for _, env in runs})
+    fig, axes = plt.subplots(1, max(len(envs), 1), figsize=(5 * max(len(envs), 1), 4), squeeze=False)
+    for ax, env in zip(axes[0], envs):
+        for algo in LABEL:
+            for i, run in enumerate(runs.get((algo, env), [])):
+                ax.plot(run["timesteps"], curve(run, env), color="C0" if algo == "rsacd" else "C1", alpha=0.8,
+                        label=f"{LABEL[algo]}" if i == 0 else None)  # fmt: skip
+        if env in BARS:
+            ax.axhline(BARS[env][0], color="grey", ls=":", label=f"bar: {BARS[env][1]}")
+        ax.set_title(env)
+        ax.set_xlabel("env steps")
+        ax.set_ylabel("door success" if env.startswith("KeyToDoor") else "deterministic eval return")
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(args.plot, dpi=110)
+    print(f"plot: {args.plot}")
+
+
+if __name__ == "__main__":
+    main()
