@@ -86,6 +86,8 @@ def test_image_observations_learn_save_and_load(tmp_path, algo, policy, image_sh
     assert model.observation_space.shape == (image_shape[2], *image_shape[:2])  # transposed channels-first
     assert model.replay_buffer.observations.dtype == np.uint8
     assert model.policy.cnn == policy.startswith("Cnn")
+    # the paper's credit-assignment critic reads h_t only; the actors keep their observation shortcut
+    assert (model.policy.critic.shortcut is None) == discrete and model.policy.actor.shortcut is not None
     model.save(tmp_path / "model.zip")
     loaded = algo.load(tmp_path / "model.zip", env=ImageCueEnv(image_shape, discrete=discrete))
     obs = np.stack([ImageCueEnv(image_shape, discrete=discrete).reset(seed=s)[0] for s in range(2)])  # channels-last

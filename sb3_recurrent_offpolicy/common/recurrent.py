@@ -161,18 +161,23 @@ class RecurrentNetwork(nn.Module):
     """Base of the actors and critics: an encoder plus the current-input shortcut embedding.
 
     The shortcut has its own observation features (its own CNN for images), so that it is part of
-    the head parameters, frozen with them (:meth:`head_parameters`).
+    the head parameters, frozen with them (:meth:`head_parameters`). Without inputs (``observe``
+    False and no ``extra_in``) there is no shortcut and the heads read ``h_t`` alone.
 
     :param encoder: the history encoder
     :param extra_in: size of the current inputs joined to the observation features (the action in a critic)
     :param shortcut_dim: shortcut embedding size
+    :param observe: whether the shortcut reads the current observation
     """
 
-    def __init__(self, encoder: HistoryEncoder, extra_in: int, shortcut_dim: int) -> None:
+    def __init__(self, encoder: HistoryEncoder, extra_in: int, shortcut_dim: int, observe: bool = True) -> None:
         super().__init__()
         self.encoder = encoder
-        self.shortcut_features, features_dim = observation_features(encoder.obs_shape, encoder.cnn)
-        self.shortcut = nn.Linear(features_dim + extra_in, shortcut_dim)
+        self.shortcut_features, features_dim = observation_features(encoder.obs_shape, encoder.cnn) if observe else (None, 0)
+        has_shortcut = features_dim + extra_in > 0
+        self.shortcut = nn.Linear(features_dim + extra_in, shortcut_dim) if has_shortcut else None
+        #: size of the heads' input ``[h_t, shortcut]``
+        self.head_dim = encoder.hidden_size + (shortcut_dim if has_shortcut else 0)
 
     def memory(self, observations: th.Tensor, prev_actions: th.Tensor) -> th.Tensor:
         """RNN outputs ``h_0 .. h_{T-1}`` over a whole window, from a zero state."""
@@ -180,8 +185,12 @@ class RecurrentNetwork(nn.Module):
 
     def head_input(self, memory: th.Tensor, *current: th.Tensor) -> th.Tensor:
         """``[h_t, relu(W [o_t, (a_t)])]``: the RNN output joined by the shortcut of the current inputs."""
-        obs = split_history_columns(current[0], self.encoder.n_columns)[0]
-        current = (self.shortcut_features(obs), *current[1:])
+        if self.shortcut is None:
+            return memory
+        if self.shortcut_features is None:
+            current = current[1:]
+        else:
+            current = (self.shortcut_features(split_history_columns(current[0], self.encoder.n_columns)[0]), *current[1:])
         return th.cat([memory, F.relu(self.shortcut(th.cat(current, dim=-1)))], dim=-1)
 
     def head_parameters(self) -> list[nn.Parameter]:
@@ -202,7 +211,7 @@ class RecurrentCritic(RecurrentNetwork):
         shortcut_dim: int = 64,
     ) -> None:
         super().__init__(encoder, action_dim, shortcut_dim)
-        self.q_heads = nn.ModuleList(mlp(encoder.hidden_size + shortcut_dim, net_arch, 1) for _ in range(n_critics))
+        self.q_heads = nn.ModuleList(mlp(self.head_dim, net_arch, 1) for _ in range(n_critics))
 
     def q_values(self, memory: th.Tensor, observations: th.Tensor, actions: th.Tensor) -> list[th.Tensor]:
         """Every head's ``Q(h_t, a_t)``, each ``(B, T)``."""
@@ -219,7 +228,7 @@ class DeterministicActor(RecurrentNetwork):
 
     def __init__(self, encoder: HistoryEncoder, action_dim: int, net_arch: list[int], shortcut_dim: int = 32) -> None:
         super().__init__(encoder, 0, shortcut_dim)
-        self.head = mlp(encoder.hidden_size + shortcut_dim, net_arch, action_dim)
+        self.head = mlp(self.head_dim, net_arch, action_dim)
 
     def act(self, memory: th.Tensor, observations: th.Tensor, deterministic: bool = True) -> th.Tensor:
         """Actions in [-1, 1] from RNN outputs and current observations."""
@@ -234,8 +243,8 @@ class SquashedGaussianActor(RecurrentNetwork):
 
     def __init__(self, encoder: HistoryEncoder, action_dim: int, net_arch: list[int], shortcut_dim: int = 32) -> None:
         super().__init__(encoder, 0, shortcut_dim)
-        self.latent = mlp(encoder.hidden_size + shortcut_dim, net_arch[:-1], net_arch[-1]) if net_arch else nn.Identity()
-        latent_dim = net_arch[-1] if net_arch else encoder.hidden_size + shortcut_dim
+        self.latent = mlp(self.head_dim, net_arch[:-1], net_arch[-1]) if net_arch else nn.Identity()
+        latent_dim = net_arch[-1] if net_arch else self.head_dim
         self.mu = nn.Linear(latent_dim, action_dim)
         self.log_std = nn.Linear(latent_dim, action_dim)
 
@@ -267,7 +276,7 @@ class CategoricalActor(RecurrentNetwork):
 
     def __init__(self, encoder: HistoryEncoder, n_actions: int, net_arch: list[int], shortcut_dim: int = 32) -> None:
         super().__init__(encoder, 0, shortcut_dim)
-        self.head = mlp(encoder.hidden_size + shortcut_dim, net_arch, n_actions)
+        self.head = mlp(self.head_dim, net_arch, n_actions)
 
     def log_probs(self, memory: th.Tensor, observations: th.Tensor) -> th.Tensor:
         """``log pi(a | h_t)`` for every action, ``(B, T, n_actions)``."""
@@ -282,7 +291,11 @@ class CategoricalActor(RecurrentNetwork):
 
 
 class DiscreteCritic(RecurrentNetwork):
-    """``n_critics`` heads giving ``Q_i(h_t, a)`` for every action at once (the action is not an input)."""
+    """``n_critics`` heads giving ``Q_i(h_t, a)`` for every action at once (the action is not an input).
+
+    On image observations it has no shortcut (the heads read ``h_t`` only): the paper's
+    credit-assignment architecture, which also saves the critic's second CNN pass.
+    """
 
     def __init__(
         self,
@@ -292,8 +305,8 @@ class DiscreteCritic(RecurrentNetwork):
         n_critics: int = 2,
         shortcut_dim: int = 32,
     ) -> None:
-        super().__init__(encoder, 0, shortcut_dim)
-        self.q_heads = nn.ModuleList(mlp(encoder.hidden_size + shortcut_dim, net_arch, n_actions) for _ in range(n_critics))
+        super().__init__(encoder, 0, shortcut_dim, observe=len(encoder.obs_shape) == 1)
+        self.q_heads = nn.ModuleList(mlp(self.head_dim, net_arch, n_actions) for _ in range(n_critics))
 
     def q_values(self, memory: th.Tensor, observations: th.Tensor) -> list[th.Tensor]:
         """Every head's ``Q(h_t, .)``, each ``(B, T, n_actions)``."""
