@@ -5,7 +5,9 @@ protocol), per seed. Normalised score = (R - R_random) / (R_oracle - R_random), 
 mean return of uniformly random actions and R_oracle the final performance of SB3's agent of the
 same family (TD3 for rtd3/td3, SAC for rsac/sac) on the full-state PendulumOracle-v0.
 
-usage: python benchmarks/learning_report.py [--results benchmarks/results/pendulum] [--plot docs/learning_pendulum.png]
+usage: python benchmarks/learning_report.py [--results DIR [DIR ...]] [--plot docs/learning_pendulum.png]
+(default: benchmarks/results/pendulum, benchmarks/learning.py's runs, and benchmarks/results/zoo, the
+rl-zoo3 runs of benchmarks/zoo_run.sh; only Pendulum runs are read)
 """
 
 from __future__ import annotations
@@ -24,12 +26,15 @@ FAMILY = {"rtd3": "td3", "td3": "td3", "rsac": "sac", "sac": "sac"}
 LABEL = {"rtd3": "RecurrentTD3 (LSTM)", "rsac": "RecurrentSAC (LSTM)", "td3": "SB3 TD3 (MLP)", "sac": "SB3 SAC (MLP)"}
 
 
-def load_runs(results: str) -> dict[tuple[str, str], list[tuple[np.ndarray, np.ndarray]]]:
+def load_runs(results: list[str]) -> dict[tuple[str, str], list[tuple[np.ndarray, np.ndarray]]]:
     runs: dict[tuple[str, str], list] = {}
-    for path in sorted(glob.glob(os.path.join(results, "*", "evaluations.npz"))):
+    paths = [p for folder in results for p in sorted(glob.glob(os.path.join(folder, "*", "evaluations.npz")))]
+    for path in paths:
         if not os.path.exists(os.path.join(os.path.dirname(path), "time.txt")):
             continue  # a run still going
         algo, env, _ = re.match(r"(\w+?)_(.+)_s(\d+)$", os.path.basename(os.path.dirname(path))).groups()
+        if algo not in FAMILY or not env.startswith("Pendulum"):
+            continue
         data = np.load(path)
         runs.setdefault((algo, env), []).append((data["timesteps"], data["results"].mean(axis=1)))
     return runs
@@ -56,7 +61,7 @@ def random_return(env_id: str, episodes: int = 20) -> float:
 
 def main() -> None:
     parser = argparse.ArgumentParser()
-    parser.add_argument("--results", default="benchmarks/results/pendulum")
+    parser.add_argument("--results", nargs="+", default=["benchmarks/results/pendulum", "benchmarks/results/zoo"])
     parser.add_argument("--plot", default="docs/learning_pendulum.png")
     args = parser.parse_args()
     runs = load_runs(args.results)
