@@ -19,7 +19,7 @@ from stable_baselines3.common.buffers import BaseBuffer, ReplayBuffer
 from stable_baselines3.common.preprocessing import is_image_space
 from stable_baselines3.common.vec_env import VecNormalize
 
-from sb3_recurrent_offpolicy.common.history import split_history_columns
+from sb3_recurrent_offpolicy.common.history import observation_shape, split_history_columns
 from sb3_recurrent_offpolicy.common.type_aliases import SequenceBatch
 
 #: ``context_length`` value meaning "whole episodes".
@@ -170,15 +170,12 @@ class SequenceReplayBuffer(ReplayBuffer):
             )
         if set(history_columns) - set("rd") or len(set(history_columns)) != len(history_columns):
             raise ValueError(f"history_columns={history_columns!r} must be '', 'r', 'd' or 'rd'")
-        if image and history_columns:
-            raise ValueError(f"history_columns={history_columns!r} cannot be appended to image observations")
         self.buffer_size = max(buffer_size // n_envs, 2)  # slots per column
         self.optimize_memory_usage = False  # the SB3 flag's purpose is built in; keep SB3's truncation logic off
         self.handle_timeout_termination = handle_timeout_termination
         self.context_length = check_context_length(context_length)
         self.history_columns = history_columns
-        # one stored observation, without the appended history columns: (obs_dim,) or an image's shape
-        self.obs_shape = observation_space.shape if image else (observation_space.shape[0] - len(history_columns),)
+        self.obs_shape = observation_shape(observation_space, history_columns)  # one stored observation
         self.obs_dtype = observation_space.dtype
         self.discrete = isinstance(action_space, spaces.Discrete)
         # a discrete action takes the smallest unsigned integer type that holds it

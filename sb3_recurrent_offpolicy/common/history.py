@@ -84,6 +84,18 @@ def split_history_columns(obs: Any, n_columns: int) -> tuple[Any, Any]:
     return obs[..., :-n_columns], obs[..., -n_columns:]
 
 
+def observation_shape(observation_space: spaces.Box, history_columns: str) -> tuple[int, ...]:
+    """Shape of one observation without its appended history columns: ``(obs_dim,)``, or an image's shape."""
+    if len(observation_space.shape) == 1:
+        return (observation_space.shape[0] - len(history_columns),)
+    if history_columns:
+        raise ValueError(
+            f"HistoryWrapper columns {history_columns!r} (previous reward / done bit) cannot be appended to the "
+            f"image observations {observation_space}: use history_inputs 'o' or 'oa' with images."
+        )
+    return tuple(observation_space.shape)
+
+
 def history_columns_of(env: gym.Env) -> str | None:
     """The columns a :class:`HistoryWrapper` inside ``env`` appends, or ``None`` if there is none."""
     while isinstance(env, gym.Wrapper):

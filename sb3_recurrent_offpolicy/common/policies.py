@@ -13,7 +13,12 @@ from stable_baselines3.common.preprocessing import is_image_space, is_image_spac
 from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
 from torch import nn
 
-from sb3_recurrent_offpolicy.common.history import DEFAULT_HISTORY_INPUTS, HistoryInputs, check_history_columns
+from sb3_recurrent_offpolicy.common.history import (
+    DEFAULT_HISTORY_INPUTS,
+    HistoryInputs,
+    check_history_columns,
+    observation_shape,
+)
 from sb3_recurrent_offpolicy.common.recurrent import HistoryEncoder, RecurrentCritic, RecurrentNetwork, check_rnn_type
 from sb3_recurrent_offpolicy.common.type_aliases import PolicyState, RNNHidden
 
@@ -35,11 +40,7 @@ def check_spaces(
         kind, hint = _ACTION_SPACE_HINTS[action_space_type]
         raise ValueError(f"{algorithm} needs {kind} action space, got {action_space}. {hint}")
     if is_image_space(observation_space):
-        if history_columns:
-            raise ValueError(
-                f"{algorithm}: HistoryWrapper columns {history_columns!r} (previous reward / done bit) cannot be "
-                f"appended to image observations {observation_space}: use history_inputs 'o' or 'oa' with images."
-            )
+        observation_shape(observation_space, history_columns)  # images take no appended columns
         return
     if not (isinstance(observation_space, spaces.Box) and len(observation_space.shape) == 1):
         raise ValueError(
@@ -160,8 +161,7 @@ class RecurrentOffPolicyPolicy(BasePolicy):
         )
         self.shared_encoder = shared_encoder
         self.n_critics = n_critics
-        # the observation without the appended history columns: (obs_dim,) or (C, H, W)
-        self.obs_shape = observation_space.shape if image else (observation_space.shape[0] - len(self.history_columns),)
+        self.obs_shape = observation_shape(observation_space, self.history_columns)  # (obs_dim,) or (C, H, W)
         # size of the action vectors the networks read: the action itself, or a one-hot of a discrete action
         self.action_dim = (
             int(action_space.n) if isinstance(action_space, spaces.Discrete) else int(np.prod(action_space.shape))
