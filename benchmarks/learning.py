@@ -65,6 +65,20 @@ DQN_CONFIG = dict(
     exploration_fraction=0.2,
     policy_kwargs=dict(net_arch=[64, 64]),
 )
+#: SB3's DQN on the CartPole ids: rl-zoo3's tuned CartPole-v1 configuration (hyperparams/dqn.yml there).
+DQN_CARTPOLE = dict(
+    learning_rate=2.3e-3,
+    gamma=0.99,
+    batch_size=64,
+    buffer_size=100_000,
+    learning_starts=1000,
+    train_freq=256,
+    gradient_steps=128,
+    target_update_interval=10,
+    exploration_fraction=0.16,
+    exploration_final_eps=0.04,
+    policy_kwargs=dict(net_arch=[256, 256]),
+)
 
 
 def make_model(algo: str, env: gym.Env, seed: int):
@@ -80,7 +94,8 @@ def make_model(algo: str, env: gym.Env, seed: int):
     if algo == "rsacd":
         return RecurrentSACD("CnnLstmPolicy", env, seed=seed, **CREDIT)
     if algo == "dqn":
-        return DQN("MlpPolicy", env, seed=seed, **DQN_CONFIG)
+        cartpole = env.spec is not None and env.spec.id.startswith("CartPole")
+        return DQN("MlpPolicy", env, seed=seed, **(DQN_CARTPOLE if cartpole else DQN_CONFIG))
     raise ValueError(f"unknown algo {algo!r}")
 
 

@@ -3,9 +3,10 @@
 #
 # Status: UNVERIFIED here. RecurrentSACD was being written while this file was (another issue): no
 # learning run was made with it; tests/test_zoo.py builds a model from each entry when the class imports.
-# - CartPole (sanity task, horizon 200), sized for a CPU: the reference code's CartPole-V run, sacd-lstm-full-oar
+# - CartPole (sanity task, horizon 200), sized for a CPU: the reference code's CartPole-V run, sacd-lstm-oar
 #   (action and reward embedders of 8), MLP [128, 128], batch 32, gamma 0.9, ratio 1, automatic temperature
-#   with target entropy 0.7 log|A|, solved in about 10k steps;
+#   with target entropy 0.7 log|A|, solved in about 10k steps; but context 32 instead of the whole episode
+#   (whole 200-step episodes ran at 10 env steps/s or less on one core of the dev VM);
 #   learning_starts = its 5 random warm-up episodes (at most 1000 steps).
 #   Run as typed: python -m rl_zoo3.train --algo rsacd --env CartPoleV-v0
 # - The temporal credit-assignment tasks carry the paper's settings (UNVERIFIED at full size here):
@@ -34,6 +35,7 @@ CartPoleV-v0: &cartpole
   <<: *default
   n_timesteps: 10000
   policy_kwargs: "dict(history_inputs='oar', rnn_hidden_size=128, net_arch=[128, 128], action_embed_dim=8, reward_embed_dim=8)"
+  context_length: 32
   learning_starts: 1000
   gamma: 0.9
   target_entropy_ratio: 0.7
