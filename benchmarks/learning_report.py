@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import glob
+import math
 import os
 import re
 
@@ -26,8 +27,9 @@ FAMILY = {"rtd3": "td3", "td3": "td3", "rsac": "sac", "sac": "sac"}
 LABEL = {"rtd3": "RecurrentTD3 (LSTM)", "rsac": "RecurrentSAC (LSTM)", "td3": "SB3 TD3 (MLP)", "sac": "SB3 SAC (MLP)"}
 
 
-def load_runs(results: list[str]) -> dict[tuple[str, str], list[tuple[np.ndarray, np.ndarray]]]:
-    runs: dict[tuple[str, str], list] = {}
+def load_runs(results: list[str]) -> dict[tuple[str, str, int], list[tuple[np.ndarray, np.ndarray]]]:
+    """(algo, env, budget) -> the finished runs' (eval timesteps, mean eval returns); budget in env steps."""
+    runs: dict[tuple[str, str, int], list] = {}
     paths = [p for folder in results for p in sorted(glob.glob(os.path.join(folder, "*", "evaluations.npz")))]
     for path in paths:
         if not os.path.exists(os.path.join(os.path.dirname(path), "time.txt")):
@@ -36,7 +38,8 @@ def load_runs(results: list[str]) -> dict[tuple[str, str], list[tuple[np.ndarray
         if algo not in FAMILY or not env.startswith("Pendulum"):
             continue
         data = np.load(path)
-        runs.setdefault((algo, env), []).append((data["timesteps"], data["results"].mean(axis=1)))
+        budget = int(math.ceil(data["timesteps"].max() / 5000) * 5000)  # evaluations every 2000 steps
+        runs.setdefault((algo, env, budget), []).append((data["timesteps"], data["results"].mean(axis=1)))
     return runs
 
 
@@ -65,24 +68,25 @@ def main() -> None:
     parser.add_argument("--plot", default="docs/learning_pendulum.png")
     args = parser.parse_args()
     runs = load_runs(args.results)
-    budget = {key: int(max(t.max() for t, _ in curves)) for key, curves in runs.items()}
     r_random = random_return("PendulumOracle-v0")
-    oracle_id = "PendulumOracle-v0"
-    oracle = {
-        fam: np.mean([final_performance(t, r, budget[(fam, oracle_id)]) for t, r in runs[(fam, oracle_id)]])
-        for fam in ("td3", "sac")
-        if (fam, oracle_id) in runs
+    oracle = {  # (family, budget) -> R_oracle
+        (algo, budget): np.mean([final_performance(t, r, budget) for t, r in curves])
+        for (algo, env, budget), curves in runs.items()
+        if env == "PendulumOracle-v0"
     }
-    oracles = ", ".join(f"{k} {v:.1f}" for k, v in oracle.items())
+    oracles = ", ".join(f"{fam} {budget // 1000}k {value:.1f}" for (fam, budget), value in sorted(oracle.items()))
     print(f"R_random = {r_random:.1f} (uniform random actions, 20 episodes); R_oracle = {oracles}")
-    print("| env | agent | seeds | env steps | final return (mean ± std) | normalised score (mean ± std) |")
-    print("|---|---|---|---|---|---|")
-    for (algo, env), curves in sorted(runs.items(), key=lambda kv: (kv[0][1], kv[0][0])):
-        finals = np.array([final_performance(t, r, budget[(algo, env)]) for t, r in curves])
-        line = f"| {env} | {LABEL[algo]} | {len(curves)} | {budget[(algo, env)]} | {finals.mean():.0f} ± {finals.std():.0f} |"
-        if FAMILY[algo] in oracle:
-            norm = (finals - r_random) / (oracle[FAMILY[algo]] - r_random)
-            line += f" {norm.mean():.2f} ± {norm.std():.2f} |"
+    print("| env | agent | seeds | env steps | final return (mean ± std) | normalised score (mean ± std) | per seed |")
+    print("|---|---|---|---|---|---|---|")
+    for (algo, env, budget), curves in sorted(runs.items(), key=lambda kv: (kv[0][1], kv[0][0], kv[0][2])):
+        finals = np.array([final_performance(t, r, budget) for t, r in curves])
+        line = f"| {env} | {LABEL[algo]} | {len(curves)} | {budget // 1000}k | {finals.mean():.0f} ± {finals.std():.0f} |"
+        budgets = [b for fam, b in oracle if fam == FAMILY[algo]]
+        if budgets:  # the oracle trained for the same budget, else the nearest one
+            reference = min(budgets, key=lambda b: (abs(b - budget), -b))
+            norm = (finals - r_random) / (oracle[(FAMILY[algo], reference)] - r_random)
+            seeds = ", ".join(f"{n:.2f}" for n in norm)
+            line += f" {norm.mean():.2f} ± {norm.std():.2f} (oracle {reference // 1000}k) | {seeds} |"
         print(line)
 
     import matplotlib
@@ -90,18 +94,16 @@ def main() -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    envs = sorted({env for _, env in runs})
+    envs = sorted({env for _, env, _ in runs})
     fig, axes = plt.subplots(1, len(envs), figsize=(5 * len(envs), 4), squeeze=False)
     for ax, env in zip(axes[0], envs):
-        for algo in ("rtd3", "rsac", "td3", "sac"):
-            if (algo, env) not in runs:
-                continue
-            curves = runs[(algo, env)]
+        for algo, budget in sorted({(a, b) for a, e, b in runs if e == env}, key=lambda ab: (list(LABEL).index(ab[0]), ab[1])):
+            curves = runs[(algo, env, budget)]
             steps = curves[0][0]
             length = min(len(r) for _, r in curves)
             stacked = np.stack([r[:length] for _, r in curves])
             mean, std = stacked.mean(0), stacked.std(0)
-            ax.plot(steps[:length], mean, label=f"{LABEL[algo]} ({len(curves)} seeds)")
+            ax.plot(steps[:length], mean, label=f"{LABEL[algo]}, {budget // 1000}k ({len(curves)} seeds)")
             ax.fill_between(steps[:length], mean - std, mean + std, alpha=0.2)
         ax.axhline(r_random, color="grey", ls=":", label="random")
         ax.set_title(env)
