@@ -64,7 +64,11 @@ def random_return(env_id: str, episodes: int = 20) -> float:
 
 def main() -> None:
     parser = argparse.ArgumentParser()
-    parser.add_argument("--results", nargs="+", default=["benchmarks/results/pendulum", "benchmarks/results/zoo"])
+    parser.add_argument(
+        "--results",
+        nargs="+",
+        default=["benchmarks/results/pendulum", "benchmarks/results/pendulum_long", "benchmarks/results/zoo"],
+    )
     parser.add_argument("--plot", default="docs/learning_pendulum.png")
     args = parser.parse_args()
     runs = load_runs(args.results)
