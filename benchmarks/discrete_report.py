@@ -20,6 +20,7 @@ import numpy as np
 #: env label (run-folder name) -> (bar on the mean eval return, what it means)
 BARS = {
     "CartPoleV-v0": (200.0, "return 200 (the horizon)"),
+    "DelayedCatch-v0-runs1": (0.9, "return >= 0.9 of 1"),
     "DelayedCatch-v0-runs5": (4.5, "return >= 4.5 of 5"),
     "KeyToDoor-v0-short": (0.9, "door success >= 0.9"),
 }

@@ -2,9 +2,11 @@
 # The CartPole ids have discrete actions: they are in rsacd.yml.
 #
 # Status of the entries
-# - Verified by a run on this machine's CPU: PendulumV-v0 (its configuration, run through benchmarks/learning.py
-#   with the same settings: normalised score 0.92 +- 0.11 (3 seeds) at 15k steps; docs/benchmarks.md). PendulumP-v0 and PendulumOracle-v0 share the entry,
-#   not run with it here.
+# - Verified by runs on this machine's CPU (docs/benchmarks.md): PendulumV-v0 as typed through rl-zoo3
+#   (python -m rl_zoo3.train --algo rsac --env PendulumV-v0 -n 20000, = this entry's budget; benchmarks/zoo_run.sh):
+#   see docs/benchmarks.md for the 3 seeds; the same settings through benchmarks/learning.py at 15k steps gave
+#   0.88 +- 0.11. PendulumP-v0 shares the entry and was run with -n 10000 (3 seeds). PendulumOracle-v0 shares it
+#   too, not run with it here.
 # - Every other entry carries the paper's settings UNVERIFIED here (days of CPU per run). The paper's best
 #   single variant is SAC only on the Dir meta-RL tasks (sac-gru-full-oard: Cheetah-Dir 20M, Ant-Dir and
 #   Humanoid-Dir 30M steps, ratio 0.02, batch 32, MLP [128, 128, 128]); elsewhere these entries are that
@@ -53,10 +55,10 @@ CheetahV-v0: *pomdp_bullet
 CheetahOracle-v0: *pomdp_bullet
 
 # ---- sanity task sized for a CPU: Pendulum (horizon 200). Run as typed:
-#   python -m rl_zoo3.train --algo rsac --env PendulumV-v0 -n 15000   (10-20 min on 2 cores; add --num-threads 1)
+#   python -m rl_zoo3.train --algo rsac --env PendulumV-v0 --num-threads 1   (20k steps, 15-20 min on one core)
 PendulumV-v0: &pendulum
   <<: *default
-  n_timesteps: 15000
+  n_timesteps: 20000
   policy: MlpLstmPolicy
   policy_kwargs: "dict(history_inputs='oar', rnn_hidden_size=64, net_arch=[64, 64])"
   context_length: 16

@@ -1,8 +1,10 @@
 # RecurrentSACD (SAC-Discrete, `--algo rsacd`) for rl-zoo3: the discrete-action env ids of zoo_envs, and `default`.
 # rl-zoo3 lists `rsacd` only once sb3_recurrent_offpolicy.rsacd (class RecurrentSACD) exists.
 #
-# Status: UNVERIFIED here. RecurrentSACD was being written while this file was (another issue): no
-# learning run was made with it; tests/test_zoo.py builds a model from each entry when the class imports.
+# Status: CartPoleV-v0 verified by runs here, as typed through rl-zoo3 (benchmarks/zoo_run.sh): solved (mean
+# deterministic return 200, the horizon) from 4k env steps on (docs/benchmarks.md has every seed run).
+# CartPoleP-v0 / CartPoleOracle-v0 share the entry, not run here. Everything else UNVERIFIED here;
+# tests/test_zoo.py builds a model from every entry.
 # - CartPole (sanity task, horizon 200), sized for a CPU: the reference code's CartPole-V run, sacd-lstm-oar
 #   (action and reward embedders of 8), MLP [128, 128], batch 32, gamma 0.9, ratio 1, automatic temperature
 #   with target entropy 0.7 log|A|, solved in about 10k steps; but context 32 instead of the whole episode

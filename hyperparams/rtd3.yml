@@ -2,9 +2,10 @@
 # The CartPole ids have discrete actions: they are in rsacd.yml.
 #
 # Status of the entries
-# - Verified by a run on this machine's CPU: PendulumV-v0 (its configuration, run through benchmarks/learning.py
-#   with the same settings: normalised score 0.73 +- 0.09 (3 seeds) at 15k steps, below the 0.9 bar; docs/benchmarks.md). PendulumP-v0 and PendulumOracle-v0 share the entry,
-#   not run with it here.
+# - Verified by runs on this machine's CPU, as typed through rl-zoo3 (benchmarks/zoo_run.sh, docs/benchmarks.md):
+#   PendulumV-v0 (30k steps): normalised score 0.93 +- 0.12 over 3 seeds (0.76, 1.03, 1.00; 0.90 against the
+#   15k-step oracle); PendulumP-v0 shares the entry and was run with -n 10000 (3 seeds, see docs/benchmarks.md).
+#   PendulumOracle-v0 shares it too, not run with it here.
 # - Every other entry carries the paper's settings UNVERIFIED here (days of CPU per run): the paper's best
 #   single variant for the benchmark (notation rl-encoder-context-inputs, REFERENCE.md section 4), its env
 #   step budget, and its training ratio of gradient steps to env steps (Ni et al. 2022, table of
@@ -72,7 +73,7 @@ CheetahV-v0: *pomdp_bullet
 CheetahOracle-v0: *pomdp_bullet
 
 # ---- sanity task sized for a CPU: Pendulum (horizon 200). Run as typed:
-#   python -m rl_zoo3.train --algo rtd3 --env PendulumV-v0   (20k steps, about 15 min on one core)
+#   python -m rl_zoo3.train --algo rtd3 --env PendulumV-v0 --num-threads 1   (30k steps, 30-35 min on one busy core)
 # The reference code reached about -190 on Pendulum-V after about 30k steps (TD3-LSTM, context 64, batch 32).
 PendulumV-v0: &pendulum
   <<: *default
