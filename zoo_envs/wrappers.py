@@ -29,13 +29,6 @@ def kept_entries(box: spaces.Box, indices: Sequence[int]) -> tuple[np.ndarray, s
     return kept, spaces.Box(box.low[kept], box.high[kept], dtype=box.dtype)
 
 
-def as_slice(indices: np.ndarray) -> slice | None:
-    """The basic slice selecting ``indices`` if they are a contiguous run, else None (slicing is cheaper)."""
-    if np.array_equal(indices, np.arange(indices[0], indices[0] + len(indices))):
-        return slice(int(indices[0]), int(indices[0]) + len(indices))
-    return None
-
-
 class KeepIndices(gym.ObservationWrapper):
     """Occlusion: keep only the observation entries at ``indices`` (the -P / -V POMDPs)."""
 
