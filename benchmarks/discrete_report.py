@@ -1,8 +1,9 @@
 """Summarise the discrete-action learning runs (CartPole, the credit-assignment tasks): a table and a PNG.
 
-Per run: the final performance (mean of the evaluation curve over the last 20 % of env steps, the
-paper's protocol), the env steps at which the mean evaluation return (or door success) first
-reached the task's bar, and the success rate where the env reports ``is_success``.
+Per (agent, env): the final performance (mean of each run's evaluation curve over the last 20 % of
+the budget, the paper's protocol; the budget is the shortest run's, so seeds run for different
+lengths are compared at the same one) and, per seed, the env steps at which the mean evaluation
+return (door success on Key-to-Door) first reached the task's bar, over the whole run.
 
 usage: python benchmarks/discrete_report.py --results benchmarks/results/zoo benchmarks/results/credit
                                             [--plot docs/learning_discrete.png]
@@ -59,13 +60,13 @@ def main() -> None:
     print("|---|---|---|---|---|---|---|")
     for (algo, env), env_runs in sorted(runs.items(), key=lambda kv: (kv[0][1], kv[0][0])):
         bar = BARS.get(env, (np.inf, ""))[0]
+        budget = int(min(run["timesteps"].max() for run in env_runs))
         finals, reached = [], []
         for run in env_runs:
             steps, values = run["timesteps"], curve(run, env)
-            finals.append(values[steps >= 0.8 * steps.max()].mean())
+            finals.append(values[(steps >= 0.8 * budget) & (steps <= budget)].mean())
             hit = np.flatnonzero(values >= bar)
             reached.append(str(int(steps[hit[0]])) if len(hit) else "not reached")
-        budget = int(max(run["timesteps"].max() for run in env_runs))
         seconds = np.mean([run["seconds"] for run in env_runs])
         print(
             f"| {env} | {LABEL[algo]} | {len(env_runs)} | {budget} | {np.mean(finals):.2f} ± {np.std(finals):.2f} "

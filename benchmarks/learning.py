@@ -4,9 +4,9 @@ Writes ``<out>/<algo>_<env>_s<seed>/evaluations.npz`` (SB3's EvalCallback format
 returns of ``--eval-episodes`` episodes) and ``time.txt`` (wall seconds).
 
 usage: python benchmarks/learning.py --algo rtd3 --env PendulumV-v0 --seed 0 [--steps 20000] [--out DIR]
-       python benchmarks/learning.py --algo rsacd --env DelayedCatch-v0 --env-kwargs '{"runs": 5}' --seed 0
+       python benchmarks/learning.py --algo rsacd --env KeyToDoor-v0 --env-kwargs '{"distractor_steps": 10}' --tag=-short
 Algorithms: rtd3, rsac (recurrent, CPU-sized config below), td3, sac (SB3's MlpPolicy, same gamma/lr/budget);
-rsacd (the paper's credit-assignment settings, below) and dqn (SB3's DQN, Markovian) on discrete-action envs.
+rsacd (the paper's credit-assignment settings, CPU-sized, below) and dqn (SB3's DQN, Markovian) on discrete-action envs.
 The run folder is ``<algo>_<env><tag>_s<seed>``; ``--tag`` names an ``--env-kwargs`` variant (e.g. ``-runs5``).
 """
 
@@ -39,20 +39,25 @@ RECURRENT = dict(
     policy_kwargs=dict(rnn_hidden_size=64, net_arch=[64, 64], history_inputs="oar"),
 )
 MARKOV = dict(learning_rate=3e-4, gamma=0.9, batch_size=256, learning_starts=1000, policy_kwargs=dict(net_arch=[64, 64]))
-#: RecurrentSACD on the pixel credit-assignment tasks: the paper's sacd-lstm-max-o (CNN embedders, batch 32,
-#: gamma 0.99, fixed temperature 0.1, whole-episode context, ratio 1/4), CPU-sized: RNN 64 and MLP [64, 64]
-#: (the paper's 128 / [128, 128] cost about 0.2 s per update on one core of the dev VM).
+#: RecurrentSACD on the pixel credit-assignment tasks: the paper's sacd-lstm-max-o (batch 32, gamma 0.99, fixed
+#: temperature 0.1, whole-episode context, history ``o``), CPU-sized: RNN 64 and MLP [64, 64] (the paper's
+#: 128 / [128, 128] cost about 0.2 s per update on one core of the dev VM), the frame flattened by
+#: MlpLstmPolicy (half the cost of CnnLstmPolicy here), and faster learning for a budget of 10^4 env steps
+#: instead of the paper's 10^6: one update per env step (the paper: 1/4), learning rate 1e-3 and tau 0.05
+#: (the paper: 3e-4 and 0.005). ``--policy`` and ``--rsacd-kwargs`` override them.
 CREDIT = dict(
-    learning_rate=3e-4,
+    learning_rate=1e-3,
     gamma=0.99,
     batch_size=32,
     context_length=-1,
     learning_starts=1000,
     ent_coef=0.1,
-    train_freq=4,
+    tau=0.05,
+    train_freq=1,
     gradient_steps=1,
     policy_kwargs=dict(rnn_hidden_size=64, net_arch=[64, 64], history_inputs="o"),
 )
+CREDIT_POLICY = "MlpLstmPolicy"
 #: SB3's DQN (Markovian: the current frame only, flattened by MlpPolicy), the same budget and ratio.
 DQN_CONFIG = dict(
     learning_rate=1e-4,
@@ -60,7 +65,7 @@ DQN_CONFIG = dict(
     batch_size=32,
     buffer_size=100_000,
     learning_starts=1000,
-    train_freq=4,
+    train_freq=1,
     target_update_interval=1000,
     exploration_fraction=0.2,
     policy_kwargs=dict(net_arch=[64, 64]),
@@ -81,7 +86,7 @@ DQN_CARTPOLE = dict(
 )
 
 
-def make_model(algo: str, env: gym.Env, seed: int):
+def make_model(algo: str, env: gym.Env, seed: int, rsacd_policy: str = CREDIT_POLICY):
     if algo == "rtd3":
         return RecurrentTD3("MlpLstmPolicy", env, seed=seed, **RECURRENT)
     if algo == "rsac":
@@ -92,7 +97,7 @@ def make_model(algo: str, env: gym.Env, seed: int):
     if algo == "sac":
         return SAC("MlpPolicy", env, seed=seed, **MARKOV)
     if algo == "rsacd":
-        return RecurrentSACD("CnnLstmPolicy", env, seed=seed, **CREDIT)
+        return RecurrentSACD(rsacd_policy, env, seed=seed, **CREDIT)
     if algo == "dqn":
         cartpole = env.spec is not None and env.spec.id.startswith("CartPole")
         return DQN("MlpPolicy", env, seed=seed, **(DQN_CARTPOLE if cartpole else DQN_CONFIG))
@@ -113,6 +118,8 @@ def main() -> None:
     parser.add_argument("--tag", default="", help="suffix of the env name in the run folder (for --env-kwargs)")
     parser.add_argument("--history", default=None, help="history inputs of the recurrent agents (default: oar)")
     parser.add_argument("--context", type=int, default=None, help="context length of the recurrent agents (default: 16)")
+    parser.add_argument("--policy", default=None, help="policy of rsacd (default: MlpLstmPolicy)")
+    parser.add_argument("--rsacd-kwargs", type=json.loads, default={}, help="JSON dict overriding CREDIT (rsacd)")
     args = parser.parse_args()
     th.set_num_threads(args.threads)
     run_dir = os.path.join(args.out, f"{args.algo}_{args.env}{args.tag}_s{args.seed}")
@@ -122,7 +129,8 @@ def main() -> None:
         RECURRENT["policy_kwargs"]["history_inputs"] = args.history
     if args.context:
         RECURRENT["context_length"] = args.context
-    model = make_model(args.algo, Monitor(gym.make(args.env, **args.env_kwargs)), args.seed)
+    CREDIT.update(args.rsacd_kwargs)
+    model = make_model(args.algo, Monitor(gym.make(args.env, **args.env_kwargs)), args.seed, args.policy or CREDIT_POLICY)
     eval_env = Monitor(gym.make(args.env, **args.env_kwargs))
     if hasattr(model, "wrap_history"):
         eval_env = model.wrap_history(eval_env)
