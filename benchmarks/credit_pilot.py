@@ -18,21 +18,14 @@ import time
 import gymnasium as gym
 import numpy as np
 import torch as th
+from learning import CREDIT  # benchmarks/ is on the path when this runs as a script
 from stable_baselines3.common.evaluation import evaluate_policy
 
 import zoo_envs  # noqa: F401  (registers the env ids)
 from sb3_recurrent_offpolicy.rsacd import RecurrentSACD
 
-BASE = dict(
-    learning_rate=3e-4,
-    gamma=0.99,
-    batch_size=32,
-    context_length=-1,
-    learning_starts=1000,
-    ent_coef=0.1,
-    train_freq=4,
-    policy_kwargs=dict(rnn_hidden_size=64, net_arch=[64, 64], history_inputs="o"),
-)
+#: learning.py's CREDIT with the paper's learning rate, tau and ratio put back
+BASE = {**CREDIT, "learning_rate": 3e-4, "tau": 0.005, "train_freq": 4}
 
 
 def main() -> None:
