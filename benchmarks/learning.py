@@ -118,7 +118,7 @@ def main() -> None:
     parser.add_argument("--tag", default="", help="suffix of the env name in the run folder (for --env-kwargs)")
     parser.add_argument("--history", default=None, help="history inputs of the recurrent agents (default: oar)")
     parser.add_argument("--context", type=int, default=None, help="context length of the recurrent agents (default: 16)")
-    parser.add_argument("--policy", default=None, help="policy of rsacd (default: MlpLstmPolicy)")
+    parser.add_argument("--policy", default=CREDIT_POLICY, help=f"policy of rsacd (default: {CREDIT_POLICY})")
     parser.add_argument("--rsacd-kwargs", type=json.loads, default={}, help="JSON dict overriding CREDIT (rsacd)")
     args = parser.parse_args()
     th.set_num_threads(args.threads)
@@ -130,7 +130,7 @@ def main() -> None:
     if args.context:
         RECURRENT["context_length"] = args.context
     CREDIT.update(args.rsacd_kwargs)
-    model = make_model(args.algo, Monitor(gym.make(args.env, **args.env_kwargs)), args.seed, args.policy or CREDIT_POLICY)
+    model = make_model(args.algo, Monitor(gym.make(args.env, **args.env_kwargs)), args.seed, args.policy)
     eval_env = Monitor(gym.make(args.env, **args.env_kwargs))
     if hasattr(model, "wrap_history"):
         eval_env = model.wrap_history(eval_env)
