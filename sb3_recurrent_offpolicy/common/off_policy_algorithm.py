@@ -25,7 +25,7 @@ from sb3_recurrent_offpolicy.common.history import DEFAULT_HISTORY_INPUTS, Histo
 from sb3_recurrent_offpolicy.common.policies import RecurrentOffPolicyPolicy, check_spaces
 from sb3_recurrent_offpolicy.common.recurrent import RecurrentNetwork
 from sb3_recurrent_offpolicy.common.type_aliases import PolicyState, SequenceBatch
-from sb3_recurrent_offpolicy.common.utils import optimizer_step
+from sb3_recurrent_offpolicy.common.utils import lambda_returns, optimizer_step
 
 SelfRecurrentOffPolicyAlgorithm = TypeVar("SelfRecurrentOffPolicyAlgorithm", bound="RecurrentOffPolicyAlgorithm")
 
@@ -102,6 +102,8 @@ class RecurrentOffPolicyAlgorithm(OffPolicyAlgorithm):
     :param context_length: training window length in steps, or ``-1`` for whole episodes
     :param max_grad_norm: clip each network's gradient norm to this value (``None``: no clipping)
     :param _init_setup_model: False when ``load`` builds the model (its env is prepared there)
+    :param td_lambda: lambda of the critic targets (:func:`lambda_returns`): 0 is the one-step
+        target of the paper, larger values carry rewards back faster over long delays
     The other parameters are SB3's (see :class:`~stable_baselines3.common.off_policy_algorithm.OffPolicyAlgorithm`).
     """
 
@@ -134,8 +136,12 @@ class RecurrentOffPolicyAlgorithm(OffPolicyAlgorithm):
         device: th.device | str,
         seed: int | None,
         _init_setup_model: bool,
+        td_lambda: float = 0.0,
     ) -> None:
         self.context_length = check_context_length(context_length)
+        if not 0.0 <= td_lambda <= 1.0:
+            raise ValueError(f"td_lambda={td_lambda} is invalid: use a value in [0, 1] (0: one-step targets)")
+        self.td_lambda = float(td_lambda)
         self.max_grad_norm = max_grad_norm
         self._rollout_state: PolicyState | None = None
         history = _history_of(policy_kwargs)
@@ -332,6 +338,16 @@ class RecurrentOffPolicyAlgorithm(OffPolicyAlgorithm):
     def _gradient_step(self, network: RecurrentNetwork, loss: th.Tensor) -> float:
         """One optimiser step of ``network`` on ``loss``; returns its encoder's gradient norm (before clipping)."""
         return optimizer_step(network.optimizer, loss, network.parameters(), self.max_grad_norm, network.encoder)
+
+    def _critic_targets(self, batch: SequenceBatch, next_q: th.Tensor, next_bonus: th.Tensor | None = None) -> th.Tensor:
+        """``y_t = r_t + gamma (1 - terminated_t) (bonus_{t+1} + Q'_{t+1})``, or its lambda-return if ``td_lambda > 0``.
+
+        :param next_q: ``(B, T)`` target critic value of ``h_{t+1}``, the part a lambda-return replaces
+        :param next_bonus: ``(B, T)`` entropy bonus of ``h_{t+1}`` (SAC), kept by every return
+        """
+        discount = self.gamma * (1.0 - batch.terminated)
+        kept = batch.rewards if next_bonus is None else batch.rewards + discount * next_bonus
+        return lambda_returns(kept, discount * next_q, batch.mask, self.gamma, self.td_lambda)
 
     def _record_train_logs(self, logs: dict[str, list[float]]) -> None:
         """Record the mean of each training statistic collected over the gradient steps."""

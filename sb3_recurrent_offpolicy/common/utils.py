@@ -13,6 +13,35 @@ def masked_mean(values: th.Tensor, mask: th.Tensor) -> th.Tensor:
     return (values * mask).sum() / mask.sum().clamp(min=1.0)
 
 
+def lambda_returns(kept: th.Tensor, bootstrap: th.Tensor, mask: th.Tensor, gamma: float, td_lambda: float) -> th.Tensor:
+    """Soft Peng's Q(lambda) targets of a batch of windows, without a loop over time.
+
+    The one-step target of transition ``t`` is split as ``y_t = kept_t + bootstrap_t``:
+    ``bootstrap_t = gamma (1 - terminated_t) Q'(h_{t+1}, .)`` is the part that a longer return
+    replaces with what followed, ``kept_t`` the reward plus the entropy bonus of ``h_{t+1}`` (SAC) that
+    stays. The target is the recursion
+    ``G_t = kept_t + (1 - lambda) bootstrap_t + lambda gamma G_{t+1}``, with ``G_t = kept_t + bootstrap_t``
+    at the window's last real step (where the window was cut, or the episode ended), computed as the
+    discounted sum ``G_t = sum_{j >= t} (lambda gamma)^(j - t) x_j`` of
+    ``x_j = kept_j + (1 - lambda) bootstrap_j`` (``kept_j + bootstrap_j`` at the last step).
+    ``lambda = 0`` is the one-step target, ``lambda = 1`` the return to the window's end. The
+    real steps of a window are a prefix (the buffer pads at the end); the weights are not
+    corrected for off-policy actions (Peng's Q(lambda), as in R2D2's n-step returns).
+
+    :param kept: ``(B, T)``
+    :param bootstrap: ``(B, T)``
+    :param mask: ``(B, T)``, 1.0 on the real steps (a prefix of each row)
+    """
+    if td_lambda == 0.0:
+        return kept + bootstrap
+    last = mask - th.nn.functional.pad(mask[:, 1:], (0, 1))  # 1.0 at each window's last real step
+    x = mask * (kept + bootstrap * (1.0 - td_lambda * (1.0 - last)))
+    steps = th.arange(mask.shape[1], device=mask.device)
+    ahead = steps[None, :] - steps[:, None]  # (t, j) -> j - t
+    weights = th.where(ahead >= 0, (td_lambda * gamma) ** ahead.clamp(min=0).to(x.dtype), 0.0)
+    return x @ weights.T
+
+
 def polyak_update(params: list[th.Tensor], target_params: list[th.Tensor], tau: float) -> None:
     """``target <- (1 - tau) * target + tau * online``, in one fused call over all tensors."""
     with th.no_grad():

@@ -51,6 +51,8 @@ class RecurrentSAC(RecurrentOffPolicyAlgorithm):
     :param seed: random seed
     :param device: torch device
     :param _init_setup_model: build the networks at construction (False when loading)
+    :param td_lambda: lambda of the critic targets: 0 (the paper's one-step target) to 1 (the
+        return to the window's end); see :func:`~sb3_recurrent_offpolicy.common.utils.lambda_returns`
     """
 
     policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {
@@ -88,6 +90,7 @@ class RecurrentSAC(RecurrentOffPolicyAlgorithm):
         seed: int | None = None,
         device: th.device | str = "auto",
         _init_setup_model: bool = True,
+        td_lambda: float = 0.0,
     ) -> None:
         super().__init__(
             policy,
@@ -112,6 +115,7 @@ class RecurrentSAC(RecurrentOffPolicyAlgorithm):
             device,
             seed,
             _init_setup_model,
+            td_lambda,
         )
         self.ent_coef = ent_coef
         self.target_entropy = target_entropy
@@ -184,10 +188,10 @@ class RecurrentSAC(RecurrentOffPolicyAlgorithm):
 
             with th.no_grad():
                 # y_t = r_t + gamma * (1 - terminated_t) * (min_i Q'_i(h'_{t+1}, a_{t+1}) - alpha * log pi(a_{t+1}|h_{t+1}))
+                # (lambda-return if td_lambda > 0)
                 target_memory = self.critic_target.memory(obs, prev_actions)[:, 1:]
                 next_q = th.stack(self.critic_target.q_values(target_memory, obs[:, 1:], actions_pi[:, 1:])).min(dim=0).values
-                next_q = next_q - ent_coef * log_prob[:, 1:]
-                target_q = batch.rewards + self.gamma * (1.0 - batch.terminated) * next_q
+                target_q = self._critic_targets(batch, next_q, next_bonus=-ent_coef * log_prob[:, 1:])
 
             # critic: 1/2 sum_i masked_mean((Q_i(h_t, a_t) - y_t)^2)
             critic_memory = self.critic.memory(obs_t, prev_actions_t)

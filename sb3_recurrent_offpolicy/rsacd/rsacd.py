@@ -50,6 +50,8 @@ class RecurrentSACD(RecurrentSAC):
     :param target_entropy: target entropy of the learned coefficient; ``"auto"`` means
         ``target_entropy_ratio * log |A|``
     :param target_entropy_ratio: fraction of the maximum entropy ``log |A|`` targeted by ``"auto"``
+    :param td_lambda: lambda of the critic targets, 0 (one-step) to 1; a lambda near 1 carries a
+        reward paid at an episode's end (Delayed-Catch) back to the steps that earned it in one update
     The other parameters are :class:`RecurrentSAC`'s (``action_noise`` does not apply).
     """
 
@@ -89,6 +91,7 @@ class RecurrentSACD(RecurrentSAC):
         seed: int | None = None,
         device: th.device | str = "auto",
         _init_setup_model: bool = True,
+        td_lambda: float = 0.0,
     ) -> None:
         self.target_entropy_ratio = target_entropy_ratio
         super().__init__(
@@ -116,6 +119,7 @@ class RecurrentSACD(RecurrentSAC):
             seed=seed,
             device=device,
             _init_setup_model=_init_setup_model,
+            td_lambda=td_lambda,
         )
 
     def _setup_model(self) -> None:
@@ -166,13 +170,12 @@ class RecurrentSACD(RecurrentSAC):
             logs["ent_coef"].append(ent_coef.item())
 
             with th.no_grad():
-                # y_t = r_t + gamma * (1 - terminated_t) * V'(h_{t+1}),
+                # y_t = r_t + gamma * (1 - terminated_t) * V'(h_{t+1})  (lambda-return if td_lambda > 0),
                 # V'(h_{t+1}) = sum_a pi(a|h_{t+1}) [min_i Q'_i(h'_{t+1}, a) - alpha log pi(a|h_{t+1})]
+                #             = E_pi[min_i Q'_i(h'_{t+1}, .)] + alpha H(pi(.|h_{t+1}))
                 target_memory = self.critic_target.memory(obs, prev_actions)[:, 1:]
                 next_q = th.stack(self.critic_target.q_values(target_memory, obs[:, 1:])).min(dim=0).values
-                target_q = batch.rewards + self.gamma * (1.0 - batch.terminated) * soft_value(
-                    pi[:, 1:], log_pi[:, 1:], next_q, ent_coef
-                )
+                target_q = self._critic_targets(batch, (pi[:, 1:] * next_q).sum(dim=-1), next_bonus=ent_coef * entropy[:, 1:])
 
             # critic: 1/2 sum_i masked_mean((Q_i(h_t, a_t) - y_t)^2)
             critic_memory = self.critic.memory(obs_t, prev_actions_t)

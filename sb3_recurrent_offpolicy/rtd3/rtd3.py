@@ -52,6 +52,8 @@ class RecurrentTD3(RecurrentOffPolicyAlgorithm):
     :param seed: random seed
     :param device: torch device
     :param _init_setup_model: build the networks at construction (False when loading)
+    :param td_lambda: lambda of the critic targets: 0 (the paper's one-step target) to 1 (the
+        return to the window's end); see :func:`~sb3_recurrent_offpolicy.common.utils.lambda_returns`
     """
 
     policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {
@@ -90,6 +92,7 @@ class RecurrentTD3(RecurrentOffPolicyAlgorithm):
         seed: int | None = None,
         device: th.device | str = "auto",
         _init_setup_model: bool = True,
+        td_lambda: float = 0.0,
     ) -> None:
         super().__init__(
             policy,
@@ -114,6 +117,7 @@ class RecurrentTD3(RecurrentOffPolicyAlgorithm):
             device,
             seed,
             _init_setup_model,
+            td_lambda,
         )
         self.exploration_noise = exploration_noise
         self.policy_delay = policy_delay
@@ -155,10 +159,10 @@ class RecurrentTD3(RecurrentOffPolicyAlgorithm):
                     -self.target_noise_clip, self.target_noise_clip
                 )
                 next_actions = (next_actions + noise).clamp(-1.0, 1.0)
-                # y_t = r_t + gamma * (1 - terminated_t) * min_i Q'_i(h'_{t+1}, a'_{t+1})
+                # y_t = r_t + gamma * (1 - terminated_t) * min_i Q'_i(h'_{t+1}, a'_{t+1})  (lambda-return if td_lambda > 0)
                 target_memory = self.critic_target.memory(obs, prev_actions)[:, 1:]
                 next_q = th.stack(self.critic_target.q_values(target_memory, obs[:, 1:], next_actions)).min(dim=0).values
-                target_q = batch.rewards + self.gamma * (1.0 - batch.terminated) * next_q
+                target_q = self._critic_targets(batch, next_q)
 
             # critic: sum_i masked_mean((Q_i(h_t, a_t) - y_t)^2)
             critic_memory = self.critic.memory(obs_t, prev_actions_t)
