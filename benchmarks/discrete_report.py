@@ -25,6 +25,14 @@ BARS = {
     "DelayedCatch-v0-runs5": (4.5, "return >= 4.5 of 5"),
     "KeyToDoor-v0-short": (0.9, "door success >= 0.9"),
 }
+
+
+def bar_of(env: str) -> tuple[float, str]:
+    """The bar of a run-folder env label: its own, or that of the task it is a variant of (``-runs5-lambda``)."""
+    keys = [key for key in BARS if env == key or env.startswith(key + "-")]
+    return BARS[max(keys, key=len)] if keys else (np.inf, "")
+
+
 LABEL = {"rsacd": "RecurrentSACD (LSTM)", "dqn": "SB3 DQN (MLP, Markovian)"}
 
 
@@ -59,7 +67,7 @@ def main() -> None:
     print("| env | agent | seeds | env steps | final (mean ± std) | steps to the bar (per seed) | wall s (mean) |")
     print("|---|---|---|---|---|---|---|")
     for (algo, env), env_runs in sorted(runs.items(), key=lambda kv: (kv[0][1], kv[0][0])):
-        bar = BARS.get(env, (np.inf, ""))[0]
+        bar = bar_of(env)[0]
         budget = int(min(run["timesteps"].max() for run in env_runs))
         finals, reached = [], []
         for run in env_runs:
@@ -79,14 +87,18 @@ def main() -> None:
     import matplotlib.pyplot as plt
 
     envs = sorted({env for _, env in runs})
-    fig, axes = plt.subplots(1, max(len(envs), 1), figsize=(5 * max(len(envs), 1), 4), squeeze=False)
-    for ax, env in zip(axes[0], envs):
+    cols = min(max(len(envs), 1), 3)
+    rows = -(-max(len(envs), 1) // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(5 * cols, 4 * rows), squeeze=False)
+    for ax in axes.flat[len(envs) :]:
+        ax.set_visible(False)
+    for ax, env in zip(axes.flat, envs):
         for algo in LABEL:
             for i, run in enumerate(runs.get((algo, env), [])):
                 ax.plot(run["timesteps"], curve(run, env), color="C0" if algo == "rsacd" else "C1", alpha=0.8,
                         label=f"{LABEL[algo]}" if i == 0 else None)  # fmt: skip
-        if env in BARS:
-            ax.axhline(BARS[env][0], color="grey", ls=":", label=f"bar: {BARS[env][1]}")
+        if np.isfinite(bar_of(env)[0]):
+            ax.axhline(bar_of(env)[0], color="grey", ls=":", label=f"bar: {bar_of(env)[1]}")
         ax.set_title(env)
         ax.set_xlabel("env steps")
         ax.set_ylabel("door success" if env.startswith("KeyToDoor") else "deterministic eval return")

@@ -16,8 +16,9 @@
 #   MLP [128, 128], batch 32, gamma 0.99, FIXED temperature 0.1, Delayed-Catch 2.5M / Key-to-Door 4M env steps
 #   (the paper's result budgets), ratio 1/4 (5M env steps : 1.25M gradient steps in its table).
 #   What was measured here is the CPU-sized variant in benchmarks/learning.py (CREDIT: MlpLstmPolicy, RNN 64,
-#   MLP [64, 64], ratio 1, learning rate 1e-3, on the short versions: Key-to-Door with distractor_steps=10,
-#   Delayed-Catch with runs=5); docs/benchmarks.md has the commands and curves.
+#   MLP [64, 64], learning rate 1e-3, on the short versions): Key-to-Door with distractor_steps=10 solved at
+#   ratio 1; Delayed-Catch with runs=5 at this file's ratio 1/4 (temperature 0.03, tau 0.01) solved on 1 of 3
+#   seeds in 100k env steps (3.89 +- 0.93 of 5). docs/benchmarks.md has the commands and curves.
 # Oracle ids use the settings of their counterpart. Conventions, env_wrapper and search_space: as in rtd3.yml.
 
 default: &default
