@@ -50,8 +50,8 @@ class RecurrentSACD(RecurrentSAC):
     :param target_entropy: target entropy of the learned coefficient; ``"auto"`` means
         ``target_entropy_ratio * log |A|``
     :param target_entropy_ratio: fraction of the maximum entropy ``log |A|`` targeted by ``"auto"``
-    :param td_lambda: lambda of the critic targets, 0 (one-step) to 1; a lambda near 1 carries a
-        reward paid at an episode's end (Delayed-Catch) back to the steps that earned it in one update
+    :param td_lambda: lambda of the critic targets, 0 (the paper's one-step target) to 1 (the return
+        to the window's end); see :func:`~sb3_recurrent_offpolicy.common.utils.lambda_returns`
     The other parameters are :class:`RecurrentSAC`'s (``action_noise`` does not apply).
     """
 
