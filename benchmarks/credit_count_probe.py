@@ -19,8 +19,16 @@ import gymnasium as gym
 import torch as th
 
 import zoo_envs  # noqa: F401  (registers the env ids)
+from sb3_recurrent_offpolicy.common.type_aliases import SequenceBatch
 from sb3_recurrent_offpolicy.common.utils import masked_mean
 from sb3_recurrent_offpolicy.rsacd import RecurrentSACD
+
+
+def taken_action_q(model: RecurrentSACD, batch: SequenceBatch) -> th.Tensor:
+    """``Q_1(h_t, a_t)`` of the actions taken in ``batch``, ``(B, T)``, from one pass of the critic."""
+    obs, prev_actions = batch.observations[:, :-1], batch.prev_actions[:, :-1]
+    q = model.critic.q_values(model.critic.memory(obs, prev_actions), obs)[0]
+    return q.gather(-1, batch.actions.unsqueeze(-1)).squeeze(-1)
 
 
 def main() -> None:
@@ -39,9 +47,7 @@ def main() -> None:
     start = time.time()
     for update in range(args.updates + 1):
         batch = model._sample_batch(32)
-        obs, prev_actions = batch.observations[:, :-1], batch.prev_actions[:, :-1]
-        q = model.critic.q_values(model.critic.memory(obs, prev_actions), obs)[0]
-        q = q.gather(-1, batch.actions.unsqueeze(-1)).squeeze(-1)
+        q = taken_action_q(model, batch)
         last = batch.terminated * batch.mask
         loss = masked_mean((q - batch.rewards) ** 2, last)
         optimizer.zero_grad()

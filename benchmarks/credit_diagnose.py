@@ -24,6 +24,7 @@ import time
 import gymnasium as gym
 import numpy as np
 import torch as th
+from credit_count_probe import taken_action_q
 from learning import CREDIT, CREDIT_POLICY
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.monitor import Monitor
@@ -75,9 +76,7 @@ class Probes(BaseCallback):
             return True
         with th.no_grad():
             batch = model._sample_batch(64)
-            obs, prev_actions = batch.observations[:, :-1], batch.prev_actions[:, :-1]
-            q = model.critic.q_values(model.critic.memory(obs, prev_actions), obs)[0]
-            q = q.gather(-1, batch.actions.unsqueeze(-1)).squeeze(-1)
+            q = taken_action_q(model, batch)
             last = batch.terminated * batch.mask
             error = masked_mean((q - batch.rewards) ** 2, last).item()
             variance = batch.rewards[last.bool()].var().item()
