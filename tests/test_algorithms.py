@@ -14,24 +14,12 @@ from stable_baselines3.common.callbacks import EvalCallback
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.evaluation import evaluate_policy
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
-from toy_envs import CueEnv
+from toy_envs import CueEnv, cue_env, tiny
 
 from sb3_recurrent_offpolicy import HistoryWrapper, RecurrentSAC, RecurrentSACD, RecurrentTD3
 
 ALGOS = [RecurrentTD3, RecurrentSAC, RecurrentSACD]
 HISTORIES = ["o", "oa", "or", "oar", "oard"]
-TINY_POLICY = dict(rnn_hidden_size=16, net_arch=[16, 16], obs_embed_dim=8, action_embed_dim=4, reward_embed_dim=4)
-
-
-def tiny(**overrides):
-    kwargs = dict(learning_starts=30, batch_size=4, context_length=5, buffer_size=1000, seed=0)
-    policy_kwargs = {**TINY_POLICY, **overrides.pop("policy_kwargs", {})}
-    return {**kwargs, **overrides, "policy_kwargs": policy_kwargs}
-
-
-def cue_env(algo, **kwargs) -> CueEnv:
-    """The toy POMDP with the action space the algorithm acts in."""
-    return CueEnv(discrete=algo is RecurrentSACD, **kwargs)
 
 
 def rollout_predictions(model, env: gym.Env, n_steps: int = 30) -> np.ndarray:

@@ -5,21 +5,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import torch as th
-from toy_envs import CueEnv
+from toy_envs import CueEnv, cue_env, tiny
 
 from sb3_recurrent_offpolicy import RecurrentSAC, RecurrentSACD, RecurrentTD3
 from sb3_recurrent_offpolicy.common import off_policy_algorithm
 from sb3_recurrent_offpolicy.common.utils import lambda_returns
 
 ALGOS = [RecurrentTD3, RecurrentSAC, RecurrentSACD]
-TINY = dict(
-    learning_starts=30,
-    batch_size=4,
-    context_length=5,
-    buffer_size=1000,
-    seed=0,
-    policy_kwargs=dict(rnn_hidden_size=16, net_arch=[16, 16], obs_embed_dim=8, action_embed_dim=4),
-)
 
 
 def recursion(kept: th.Tensor, bootstrap: th.Tensor, mask: th.Tensor, gamma: float, lam: float) -> th.Tensor:
@@ -71,7 +63,7 @@ def test_lambda_returns_match_the_recursion(lam):
 
 def test_targets_bootstrap_at_truncation_and_not_at_termination():
     # terminated episodes of 4 steps: the last step's target is its reward alone, the earlier ones carry it back
-    model = RecurrentTD3("MlpLstmPolicy", CueEnv(horizon=6, terminate_at=4), td_lambda=0.5, **{**TINY, "learning_starts": 100})
+    model = RecurrentTD3("MlpLstmPolicy", CueEnv(horizon=6, terminate_at=4), td_lambda=0.5, **tiny(learning_starts=100))
     model.learn(8)
     batch = model.replay_buffer.sample(2, context_length=-1)
     next_q = th.full_like(batch.rewards, 10.0)
@@ -82,7 +74,7 @@ def test_targets_bootstrap_at_truncation_and_not_at_termination():
     np.testing.assert_allclose(target.numpy(), expected.numpy(), rtol=1e-6)
     np.testing.assert_allclose(target[:, 3].numpy(), batch.rewards[:, 3].numpy())
     # a window cut from a truncated episode (time limit 6, windows of 5): its last step bootstraps in full
-    model = RecurrentTD3("MlpLstmPolicy", CueEnv(horizon=6), td_lambda=0.5, **{**TINY, "learning_starts": 100})
+    model = RecurrentTD3("MlpLstmPolicy", CueEnv(horizon=6), td_lambda=0.5, **tiny(learning_starts=100))
     model.learn(12)
     batch = model.replay_buffer.sample(8)
     assert not batch.terminated.any()
@@ -102,7 +94,7 @@ def test_every_algorithm_trains_on_its_lambda_returns(algo, monkeypatch):
 
     monkeypatch.setattr(off_policy_algorithm, "lambda_returns", recording)
     kwargs = dict(ent_coef=0.2) if algo is not RecurrentTD3 else {}
-    model = algo("MlpLstmPolicy", CueEnv(discrete=algo is RecurrentSACD), td_lambda=0.8, **TINY, **kwargs)
+    model = algo("MlpLstmPolicy", cue_env(algo), td_lambda=0.8, **tiny(), **kwargs)
     model.learn(40)
     assert len(calls) == model._n_updates > 0
     assert all(call[3] == model.gamma and call[4] == 0.8 for call in calls)
@@ -123,7 +115,7 @@ def test_td_lambda_is_checked_and_saved(tmp_path):
     for bad in (-0.1, 1.5):
         with pytest.raises(ValueError, match="td_lambda"):
             RecurrentSAC("MlpLstmPolicy", CueEnv(), td_lambda=bad)
-    model = RecurrentSACD("MlpLstmPolicy", CueEnv(discrete=True), td_lambda=0.7, **TINY)
+    model = RecurrentSACD("MlpLstmPolicy", CueEnv(discrete=True), td_lambda=0.7, **tiny())
     model.save(tmp_path / "model.zip")
     assert RecurrentSACD.load(tmp_path / "model.zip").td_lambda == 0.7
-    assert RecurrentTD3("MlpLstmPolicy", CueEnv(), **TINY).td_lambda == 0.0  # the paper's one-step target by default
+    assert RecurrentTD3("MlpLstmPolicy", CueEnv(), **tiny()).td_lambda == 0.0  # the paper's one-step target by default

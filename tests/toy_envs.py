@@ -1,10 +1,22 @@
-"""Tiny environments for the algorithm tests."""
+"""Tiny environments and tiny model settings for the algorithm tests."""
 
 from __future__ import annotations
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+
+from sb3_recurrent_offpolicy import RecurrentSACD
+
+TINY_POLICY = dict(rnn_hidden_size=16, net_arch=[16, 16], obs_embed_dim=8, action_embed_dim=4, reward_embed_dim=4)
+
+
+def tiny(**overrides) -> dict:
+    """Constructor kwargs for a model small enough to train in milliseconds; ``overrides`` win,
+    and ``policy_kwargs`` in them are merged into the tiny policy's."""
+    kwargs = dict(learning_starts=30, batch_size=4, context_length=5, buffer_size=1000, seed=0)
+    policy_kwargs = {**TINY_POLICY, **overrides.pop("policy_kwargs", {})}
+    return {**kwargs, **overrides, "policy_kwargs": policy_kwargs}
 
 
 class CueEnv(gym.Env):
@@ -60,3 +72,8 @@ class ImageCueEnv(CueEnv):
         if self.t == 0:
             obs[(0, 0) if self.cue > 0 else (-1, -1)] = 255
         return obs
+
+
+def cue_env(algo: type, **kwargs) -> CueEnv:
+    """The toy POMDP with the action space the algorithm acts in."""
+    return CueEnv(discrete=algo is RecurrentSACD, **kwargs)
