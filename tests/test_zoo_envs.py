@@ -452,9 +452,7 @@ def test_evaluate_meta_runs_each_eval_task_with_the_recurrent_contract() -> None
     assert "average_return" in text and "paper: 94.2" in text and "normalized" in text
 
 
-def test_evaluate_cli_final_performance_from_an_eval_log(
-    tmp_path: Path, capsys: pytest.CaptureFixture
-) -> None:
+def test_evaluate_cli_final_performance_from_an_eval_log(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     log = tmp_path / "evaluations.npz"
     np.savez(log, timesteps=np.arange(1, 11) * 1000, results=np.arange(10.0)[:, None] + np.array([[-1.0, 1.0]]))
     assert metrics.final_performance_from_evaluations(str(log)) == 8.0

@@ -32,5 +32,5 @@ def require(module: str) -> ModuleType:
             raise
         raise MissingSimulatorError(
             f"This environment needs the optional simulator '{top}', which could not be imported "
-            f"({exc}). Install it with: pip install \"sb3-recurrent-offpolicy[{extra}]\""
+            f'({exc}). Install it with: pip install "sb3-recurrent-offpolicy[{extra}]"'
         ) from exc

@@ -58,9 +58,7 @@ class BulletDynamics(HasTask, gym.Wrapper):
 
     PARAMS = ("density", "friction", "power")
 
-    def __init__(
-        self, env: gym.Env, params: ParamSpace, bounds: tuple[np.ndarray, np.ndarray] | None = None
-    ) -> None:
+    def __init__(self, env: gym.Env, params: ParamSpace, bounds: tuple[np.ndarray, np.ndarray] | None = None) -> None:
         super().__init__(env)
         unknown = set(params.names) - set(self.PARAMS)
         if unknown:
@@ -166,9 +164,7 @@ def make_robust(robot: str, oracle: bool = False, render_mode: str | None = None
     return AppendTask(env) if oracle else env
 
 
-def make_generalize(
-    robot: str, param_range: str = "R", oracle: bool = False, render_mode: str | None = None
-) -> gym.Env:
+def make_generalize(robot: str, param_range: str = "R", oracle: bool = False, render_mode: str | None = None) -> gym.Env:
     """``{robot}Generalize``: density, friction, power from SunBlaze's ``param_range`` (D, R or E).
 
     ``info["is_success"]`` says whether the torso has reached x >= 20 in this episode.
