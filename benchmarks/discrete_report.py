@@ -101,6 +101,7 @@ def main() -> None:
             ax.axhline(bar_of(env)[0], color="grey", ls=":", label=f"bar: {bar_of(env)[1]}")
         ax.set_title(env)
         ax.set_xlabel("env steps")
+        ax.xaxis.set_major_formatter(lambda x, _: f"{x / 1000:g}k")  # 200000 -> 200k: long ticks overlap
         ax.set_ylabel("door success" if env.startswith("KeyToDoor") else "deterministic eval return")
         ax.legend(fontsize=7)
     fig.tight_layout()

@@ -17,9 +17,8 @@
 #   (the paper's result budgets), ratio 1/4 (5M env steps : 1.25M gradient steps in its table).
 #   What was measured here is the CPU-sized variant in benchmarks/learning.py (CREDIT: MlpLstmPolicy, RNN 64,
 #   MLP [64, 64], learning rate 1e-3, on the short versions): Key-to-Door with distractor_steps=10 solved at
-#   ratio 1; Delayed-Catch with runs=5 at this file's ratio 1/4 (temperature 0.03, tau 0.01): 3.89 +- 0.93 of 5
-#   on 3 seeds at 100k env steps (seed 0 at 5.00); seeds 1 and 2 at 5.00 by 200k. docs/benchmarks.md has the
-#   commands and curves.
+#   ratio 1; Delayed-Catch with runs=5 at this file's ratio 1/4 (temperature 0.03, tau 0.01) solved: 5.00 +- 0.00
+#   of 5 on 3 seeds over 160k-200k env steps (3.89 +- 0.93 at 100k). docs/benchmarks.md has the commands and curves.
 # Oracle ids use the settings of their counterpart. Conventions, env_wrapper and search_space: as in rtd3.yml.
 
 default: &default
