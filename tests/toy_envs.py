@@ -12,8 +12,8 @@ TINY_POLICY = dict(rnn_hidden_size=16, net_arch=[16, 16], obs_embed_dim=8, actio
 
 
 def tiny(**overrides) -> dict:
-    """Constructor kwargs for a model small enough to train in milliseconds; ``overrides`` win,
-    and ``policy_kwargs`` in them are merged into the tiny policy's."""
+    """Constructor kwargs for the tests' smallest model (hidden 16, batch 4, windows of 5);
+    ``overrides`` win, and ``policy_kwargs`` in them are merged into the tiny policy's."""
     kwargs = dict(learning_starts=30, batch_size=4, context_length=5, buffer_size=1000, seed=0)
     policy_kwargs = {**TINY_POLICY, **overrides.pop("policy_kwargs", {})}
     return {**kwargs, **overrides, "policy_kwargs": policy_kwargs}
