@@ -147,11 +147,53 @@ def test_save_load_round_trip(algo, tmp_path):
     assert resumed.num_timesteps == 70 and resumed._n_updates > model._n_updates
 
 
-def test_load_onto_other_spaces_is_a_clear_error(tmp_path):
+def test_load_or_set_env_onto_other_spaces_is_a_clear_error(tmp_path):
     model = RecurrentTD3("MlpLstmPolicy", CueEnv(), **tiny())
     model.save(tmp_path / "model.zip")
-    with pytest.raises(ValueError, match="observation_space .* differs from the model's"):
+    with pytest.raises(ValueError, match="observation_space .* differs from the model's.*history_inputs='oa'.*without env"):
         RecurrentTD3.load(tmp_path / "model.zip", env=CueEnv(obs_dim=3))
+    with pytest.raises(ValueError, match="Cannot set the env of this RecurrentTD3: its observation_space .* history_inputs"):
+        model.set_env(CueEnv(obs_dim=3))
+    model.set_env(CueEnv())  # the same spaces: accepted
+
+
+def test_predict_names_an_episode_start_of_the_wrong_length():
+    model = RecurrentSAC("MlpLstmPolicy", CueEnv(), **tiny())
+    obs = np.zeros((4, 2), np.float32)
+    with pytest.raises(ValueError, match=r"episode_start has 1 value\(s\) but the observation holds 4 .*shape \(4,\)"):
+        model.predict(obs, episode_start=np.array([True]))
+    assert model.predict(obs, episode_start=np.ones(4, dtype=bool))[0].shape == (4, 1)
+    assert model.predict(obs[0], episode_start=True)[0].shape == (1,)  # one env: a scalar will do
+
+
+@pytest.mark.parametrize("algo", ALGOS)
+def test_a_budget_within_learning_starts_warns_that_nothing_is_trained(algo, recwarn):
+    model = algo("MlpLstmPolicy", cue_env(algo), **tiny(learning_starts=30))
+    with pytest.warns(UserWarning, match="ends at 30 env steps.*learning_starts=30: no gradient step"):
+        model.learn(30)
+    assert model._n_updates == 0
+    recwarn.clear()
+    model.learn(20, reset_num_timesteps=False)  # 50 steps in all: trained, no warning
+    assert model._n_updates > 0 and not [w for w in recwarn if "no gradient step" in str(w.message)]
+
+
+@pytest.mark.parametrize("algo", ALGOS)
+def test_policy_aliases_are_importable_and_saved_by_reference(algo):
+    import importlib
+    import pickle
+
+    module = importlib.import_module(algo.__module__.rsplit(".", 1)[0] + ".policies")
+    package = importlib.import_module(algo.__module__.rsplit(".", 1)[0])
+    expected = {"MlpLstmPolicy": ("lstm", False), "MlpGruPolicy": ("gru", False), "CnnLstmPolicy": ("lstm", True),
+                "CnnGruPolicy": ("gru", True)}  # fmt: skip
+    assert list(algo.policy_aliases) == list(expected)
+    base = algo.policy_aliases["MlpLstmPolicy"]
+    for name, (rnn_type, cnn) in expected.items():
+        cls = algo.policy_aliases[name]
+        assert getattr(module, name) is cls is getattr(package, name) and issubclass(cls, base)
+        assert (cls.default_rnn_type, cls.cnn) == (rnn_type, cnn)
+        assert cls.__name__ == name or cls is base
+        assert pickle.loads(pickle.dumps(cls)) is cls
 
 
 def test_evaluate_policy_and_eval_callback():

@@ -7,7 +7,8 @@ import torch as th
 from toy_envs import CueEnv
 
 from sb3_recurrent_offpolicy import RecurrentSACD
-from sb3_recurrent_offpolicy.rsacd.rsacd import actor_loss_discrete, entropy_coef_loss_discrete, soft_value
+from sb3_recurrent_offpolicy.rsac.rsac import entropy_coef_loss
+from sb3_recurrent_offpolicy.rsacd.rsacd import actor_loss_discrete, soft_value
 
 
 def test_soft_value_by_hand():
@@ -30,7 +31,7 @@ def test_actor_and_entropy_losses_by_hand():
 
     log_alpha = th.tensor([0.0], requires_grad=True)
     entropy = th.tensor([[math.log(2), 0.3]])
-    loss = entropy_coef_loss_discrete(log_alpha, entropy, target_entropy=0.5, mask=mask)
+    loss = entropy_coef_loss(log_alpha, entropy, target_entropy=0.5, mask=mask)
     loss.backward()
     assert math.isclose(log_alpha.grad.item(), math.log(2) - 0.5, rel_tol=1e-6)  # entropy above target: alpha shrinks
 

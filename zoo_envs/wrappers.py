@@ -19,6 +19,10 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+#: ``info`` key set by the multi-episode (meta-RL) tasks on every step: True on the step that ends an
+#: inner episode. ``sb3_recurrent_offpolicy``'s ``HistoryWrapper`` reads it for the history input ``d``.
+INNER_DONE_KEY = "inner_done"
+
 
 def kept_entries(box: spaces.Box, indices: Sequence[int]) -> tuple[np.ndarray, spaces.Box]:
     """Occlusion: (index array, Box of the kept entries) for keeping ``indices`` of a 1-D ``box``."""
@@ -150,8 +154,8 @@ class MultiEpisodeTask(gym.Wrapper):
 
     The wrapped env samples its task in ``reset`` (outer reset) and keeps it when reset with
     ``options={"keep_task": True}`` (inner reset). When ``k > 1`` the inner-episode done bit is
-    appended as the LAST observation entry; on every step ``info["inner_done"]`` tells whether
-    that step ended an inner episode (what the history input ``d`` reads). The trial terminates
+    appended as the LAST observation entry; on every step ``info["inner_done"]`` (:data:`INNER_DONE_KEY`)
+    tells whether that step ended an inner episode (what the history input ``d`` reads). The trial terminates
     when the last inner episode terminates and is truncated when it hits ``horizon``.
 
     One layer does the whole trial, so a step costs one wrapper call and one concatenation:
@@ -202,7 +206,7 @@ class MultiEpisodeTask(gym.Wrapper):
         """Start a new trial (new task, inner episode 0)."""
         self._t, self._episode = 0, 0
         obs, info = self._inner_reset(seed, options)
-        info["inner_done"], info["inner_episode"] = False, 0
+        info[INNER_DONE_KEY], info["inner_episode"] = False, 0
         return self._observe(obs, False), info
 
     def step(self, action: Any) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict]:
@@ -210,7 +214,7 @@ class MultiEpisodeTask(gym.Wrapper):
         obs, reward, terminated, truncated, info = self._inner_step(action)
         self._t += 1
         inner_done = bool(terminated or truncated or self._t >= self.horizon)
-        info["inner_done"], info["inner_episode"] = inner_done, self._episode
+        info[INNER_DONE_KEY], info["inner_episode"] = inner_done, self._episode
         if not inner_done:
             return self._observe(obs, False), reward, False, False, info
         if self._episode + 1 >= self.k:

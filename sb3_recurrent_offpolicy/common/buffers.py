@@ -19,8 +19,9 @@ from stable_baselines3.common.buffers import BaseBuffer, ReplayBuffer
 from stable_baselines3.common.preprocessing import is_image_space
 from stable_baselines3.common.vec_env import VecNormalize
 
-from sb3_recurrent_offpolicy.common.history import observation_shape, split_history_columns
+from sb3_recurrent_offpolicy.common.history import check_history_columns, observation_shape, split_history_columns
 from sb3_recurrent_offpolicy.common.type_aliases import SequenceBatch
+from sb3_recurrent_offpolicy.common.utils import one_hot
 
 #: ``context_length`` value meaning "whole episodes".
 FULL_EPISODE = -1
@@ -168,13 +169,11 @@ class SequenceReplayBuffer(ReplayBuffer):
                 f"SequenceReplayBuffer supports flat Box observation spaces and uint8 images, got {observation_space}: "
                 "flatten the observations (gymnasium.wrappers.FlattenObservation)."
             )
-        if set(history_columns) - set("rd") or len(set(history_columns)) != len(history_columns):
-            raise ValueError(f"history_columns={history_columns!r} must be '', 'r', 'd' or 'rd'")
         self.buffer_size = max(buffer_size // n_envs, 2)  # slots per column
         self.optimize_memory_usage = False  # the SB3 flag's purpose is built in; keep SB3's truncation logic off
         self.handle_timeout_termination = handle_timeout_termination
         self.context_length = check_context_length(context_length)
-        self.history_columns = history_columns
+        self.history_columns = check_history_columns(history_columns)
         self.obs_shape = observation_shape(observation_space, history_columns)  # one stored observation
         self.obs_dtype = observation_space.dtype
         self.discrete = isinstance(action_space, spaces.Discrete)
@@ -380,7 +379,7 @@ class SequenceReplayBuffer(ReplayBuffer):
         if self.discrete:  # the encoders read one-hot actions; the losses take indices
             indices = prev_actions[..., 0].astype(np.int64)
             actions = th.as_tensor(indices[:, 1:], device=self.device)
-            prev_actions = np.eye(self.action_space.n, dtype=np.float32)[indices]
+            prev_actions = one_hot(indices, self.action_space.n)
         prev_rewards = self.rewards[prev_slots, col]
         prev_actions[at_episode_start, 0] = 0.0  # nothing came before an episode's first step
         prev_rewards[at_episode_start, 0] = 0.0

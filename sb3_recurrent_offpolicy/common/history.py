@@ -27,11 +27,15 @@ from typing import Any, SupportsFloat
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from stable_baselines3.common.preprocessing import is_image_space, is_image_space_channels_first
+from stable_baselines3.common.type_aliases import GymEnv
+from stable_baselines3.common.vec_env import VecEnv, VecTransposeImage
+
+# the key is the envs' (zoo_envs stays free of torch and SB3, so the import goes this way)
+from zoo_envs.wrappers import INNER_DONE_KEY
 
 #: The history inputs used when none are given (the paper's choice for most "standard" POMDPs).
 DEFAULT_HISTORY_INPUTS = "oa"
-#: ``info`` key that multi-episode (meta-RL) environments set on the step ending an inner episode.
-INNER_DONE_KEY = "inner_done"
 
 
 @dataclass(frozen=True)
@@ -159,3 +163,59 @@ class HistoryWrapper(gym.Wrapper):
                 )
             done_bit = bool(info[INNER_DONE_KEY])
         return self._augment(obs, reward, done_bit), reward, terminated, truncated, info
+
+
+# ---------------------------------------------------------------------------------------------- envs of a model
+def history_of(policy_kwargs: dict[str, Any] | None) -> HistoryInputs:
+    """The history inputs of a model's ``policy_kwargs`` (the default ones if not given)."""
+    return HistoryInputs.parse((policy_kwargs or {}).get("history_inputs", DEFAULT_HISTORY_INPUTS))
+
+
+def _vec_env_fix(history: HistoryInputs) -> str:
+    return (
+        f"build it from environments wrapped with HistoryWrapper(env, history_inputs={history.spec!r}), e.g. "
+        f"make_vec_env(env_id, n_envs, wrapper_class=HistoryWrapper, wrapper_kwargs=dict(history_inputs={history.spec!r})), "
+        "or pass a single gymnasium env (the algorithm wraps it)"
+    )
+
+
+def env_history_columns(env: GymEnv) -> str:
+    """The columns a HistoryWrapper inside ``env`` (a gymnasium env or a VecEnv) appends; ``""`` without one."""
+    if not isinstance(env, VecEnv):
+        return history_columns_of(env) or ""
+    wrapped = env.env_is_wrapped(HistoryWrapper)
+    if any(wrapped) != all(wrapped):
+        raise ValueError("Only some environments of the VecEnv are wrapped with HistoryWrapper: wrap all of them.")
+    return env.get_attr("history_columns", [0])[0] if all(wrapped) else ""
+
+
+def wrap_for_history(env: GymEnv | str, history: HistoryInputs, layout: str | None = None) -> tuple[GymEnv, str]:
+    """Make ``env`` give the observations the history inputs read; return it with its appended columns.
+
+    A gymnasium env (or an env id) without a :class:`HistoryWrapper` gets one when the inputs need
+    the previous reward or done bit (with the columns ``layout`` if given: a loaded model's). A VecEnv
+    cannot be wrapped from outside, so it must already contain one. An env may carry more columns
+    than the inputs read; with ``layout`` given it must carry exactly those.
+    """
+    if isinstance(env, str):
+        env = gym.make(env)
+    found = env_history_columns(env)
+    if not isinstance(env, VecEnv) and history_columns_of(env) is None and (layout or history.env_columns):
+        env = HistoryWrapper(env, "o" + (history.env_columns if layout is None else layout))
+        found = env_history_columns(env)
+    missing = set(history.env_columns) - set(found)
+    if missing or (layout is not None and found != layout):
+        need = history.env_columns if layout is None else layout
+        raise ValueError(
+            f"history_inputs={history.spec!r} needs the observation columns {need!r} appended by HistoryWrapper, but the "
+            f"env's observations carry {found!r}: "
+            + (_vec_env_fix(history) if isinstance(env, VecEnv) else f"wrap it with HistoryWrapper(env, {('o' + need)!r}).")
+        )
+    return env, found
+
+
+def model_space(space: spaces.Space) -> spaces.Space:
+    """The space a model sees for an env's ``space``: channels-last images are transposed, as SB3 does."""
+    if is_image_space(space) and not is_image_space_channels_first(space):  # type: ignore[arg-type]
+        return VecTransposeImage.transpose_space(space)  # type: ignore[arg-type]
+    return space

@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import io
+import math
 import pathlib
+import warnings
+from collections import defaultdict
 from typing import Any, TypeVar
 
-import gymnasium as gym
 import numpy as np
 import torch as th
 from gymnasium import spaces
@@ -15,73 +17,33 @@ from stable_baselines3.common.callbacks import BaseCallback, CallbackList, EvalC
 from stable_baselines3.common.noise import ActionNoise
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.policies import BasePolicy
-from stable_baselines3.common.preprocessing import is_image_space, is_image_space_channels_first
 from stable_baselines3.common.save_util import load_from_zip_file
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
-from stable_baselines3.common.vec_env import VecEnv, VecTransposeImage
 
 from sb3_recurrent_offpolicy.common.buffers import SequenceReplayBuffer, check_context_length
-from sb3_recurrent_offpolicy.common.history import DEFAULT_HISTORY_INPUTS, HistoryInputs, HistoryWrapper, history_columns_of
+from sb3_recurrent_offpolicy.common.history import history_of, model_space, wrap_for_history
 from sb3_recurrent_offpolicy.common.policies import RecurrentOffPolicyPolicy, check_spaces
 from sb3_recurrent_offpolicy.common.recurrent import RecurrentNetwork
 from sb3_recurrent_offpolicy.common.type_aliases import PolicyState, SequenceBatch
-from sb3_recurrent_offpolicy.common.utils import lambda_returns, optimizer_step
+from sb3_recurrent_offpolicy.common.utils import NonFiniteLossError, check_td_lambda, lambda_returns, optimizer_step
 
 SelfRecurrentOffPolicyAlgorithm = TypeVar("SelfRecurrentOffPolicyAlgorithm", bound="RecurrentOffPolicyAlgorithm")
 
 
-def _history_of(policy_kwargs: dict[str, Any] | None) -> HistoryInputs:
-    return HistoryInputs.parse((policy_kwargs or {}).get("history_inputs", DEFAULT_HISTORY_INPUTS))
+def check_env_spaces(env: GymEnv, model: dict[str, Any], history_inputs: str, doing: str, other_fix: str = "") -> None:
+    """Raise a ValueError that names the fix where ``env``'s spaces (as the model sees them) are not the model's.
 
-
-def _wrapper_fix(history: HistoryInputs) -> str:
-    return (
-        f"build it from environments wrapped with HistoryWrapper(env, history_inputs={history.spec!r}), e.g. "
-        f"make_vec_env(env_id, n_envs, wrapper_class=HistoryWrapper, wrapper_kwargs=dict(history_inputs={history.spec!r})), "
-        "or pass a single gymnasium env (the algorithm wraps it)"
-    )
-
-
-def env_history_columns(env: GymEnv) -> str:
-    """The columns a HistoryWrapper inside ``env`` (a gymnasium env or a VecEnv) appends; ``""`` without one."""
-    if not isinstance(env, VecEnv):
-        return history_columns_of(env) or ""
-    wrapped = env.env_is_wrapped(HistoryWrapper)
-    if any(wrapped) != all(wrapped):
-        raise ValueError("Only some environments of the VecEnv are wrapped with HistoryWrapper: wrap all of them.")
-    return env.get_attr("history_columns", [0])[0] if all(wrapped) else ""
-
-
-def prepare_env(env: GymEnv | str, history: HistoryInputs, layout: str | None = None) -> tuple[GymEnv, str]:
-    """Make ``env`` give the observations the history inputs read; return it with its appended columns.
-
-    A gymnasium env (or an env id) without a :class:`HistoryWrapper` gets one when the inputs need
-    the previous reward or done bit (with the columns ``layout`` if given: a loaded model's). A VecEnv
-    cannot be wrapped from outside, so it must already contain one. An env may carry more columns
-    than the inputs read; with ``layout`` given it must carry exactly those.
+    :param model: the model's ``observation_space`` and ``action_space``
+    :param doing: what cannot be done, e.g. ``"load this RecurrentSAC onto the given env"``
+    :param other_fix: the alternative to passing the right env, if any (``"or load without env to only predict"``)
     """
-    if isinstance(env, str):
-        env = gym.make(env)
-    found = env_history_columns(env)
-    if not isinstance(env, VecEnv) and history_columns_of(env) is None and (layout or history.env_columns):
-        env = HistoryWrapper(env, "o" + (history.env_columns if layout is None else layout))
-        found = env_history_columns(env)
-    missing = set(history.env_columns) - set(found)
-    if missing or (layout is not None and found != layout):
-        need = history.env_columns if layout is None else layout
-        raise ValueError(
-            f"history_inputs={history.spec!r} needs the observation columns {need!r} appended by HistoryWrapper, but the "
-            f"env's observations carry {found!r}: "
-            + (_wrapper_fix(history) if isinstance(env, VecEnv) else f"wrap it with HistoryWrapper(env, {('o' + need)!r}).")
-        )
-    return env, found
-
-
-def model_space(space: spaces.Space) -> spaces.Space:
-    """The space a model sees for an env's ``space``: channels-last images are transposed, as SB3 does."""
-    if is_image_space(space) and not is_image_space_channels_first(space):  # type: ignore[arg-type]
-        return VecTransposeImage.transpose_space(space)  # type: ignore[arg-type]
-    return space
+    for name in ("observation_space", "action_space"):
+        found = getattr(env, name)
+        if model_space(found) != model[name]:
+            raise ValueError(
+                f"Cannot {doing}: its {name} {found} differs from the model's {model[name]}. Pass the env the model was "
+                f"trained on (with history_inputs={history_inputs!r}){', ' + other_fix if other_fix else ''}."
+            )
 
 
 def _iter_callbacks(callback: BaseCallback):
@@ -97,11 +59,15 @@ class RecurrentOffPolicyAlgorithm(OffPolicyAlgorithm):
     The rollout hidden state lives here, one per environment: the policy runs at every
     environment step (also during the random warm-up, so the state always holds the real history),
     the state carries the action actually taken, and it is reset where an episode starts. It is
-    not saved. Subclasses implement :meth:`train`.
+    not saved. Subclasses implement :meth:`_update` (one gradient step), set their own attributes
+    before calling this constructor, which builds the model (unless ``_init_setup_model`` is False).
 
+    :param policy: a policy alias of the algorithm (``"MlpLstmPolicy"``, ...) or a policy class
+    :param env: the environment (a gymnasium env, an env id or a VecEnv); a gymnasium env is wrapped
+        with ``HistoryWrapper`` when the history inputs need it
     :param context_length: training window length in steps, or ``-1`` for whole episodes
     :param max_grad_norm: clip each network's gradient norm to this value (``None``: no clipping)
-    :param _init_setup_model: False when ``load`` builds the model (its env is prepared there)
+    :param _init_setup_model: build the networks (False when ``load`` builds the model: its env is prepared there)
     :param td_lambda: lambda of the critic targets (:func:`lambda_returns`): 0 is the one-step
         target of the paper, larger values carry rewards back faster over long delays
     The other parameters are SB3's (see :class:`~stable_baselines3.common.off_policy_algorithm.OffPolicyAlgorithm`).
@@ -109,6 +75,8 @@ class RecurrentOffPolicyAlgorithm(OffPolicyAlgorithm):
 
     policy: RecurrentOffPolicyPolicy
     replay_buffer: SequenceReplayBuffer
+    actor: RecurrentNetwork
+    critic: RecurrentNetwork
     #: the action space the algorithm acts in
     action_space_type: type[spaces.Space] = spaces.Box
 
@@ -116,43 +84,39 @@ class RecurrentOffPolicyAlgorithm(OffPolicyAlgorithm):
         self,
         policy: str | type[RecurrentOffPolicyPolicy],
         env: GymEnv | str | None,
-        learning_rate: float | Schedule,
-        buffer_size: int,
-        learning_starts: int,
-        batch_size: int,
-        tau: float,
-        gamma: float,
-        train_freq: int | tuple[int, str],
-        gradient_steps: int,
-        action_noise: ActionNoise | None,
-        replay_buffer_class: type[ReplayBuffer] | None,
-        replay_buffer_kwargs: dict[str, Any] | None,
-        context_length: int,
-        max_grad_norm: float | None,
-        policy_kwargs: dict[str, Any] | None,
-        stats_window_size: int,
-        tensorboard_log: str | None,
-        verbose: int,
-        device: th.device | str,
-        seed: int | None,
-        _init_setup_model: bool,
+        *,
+        learning_rate: float | Schedule = 3e-4,
+        buffer_size: int = 1_000_000,
+        learning_starts: int = 1000,
+        batch_size: int = 64,
+        tau: float = 0.005,
+        gamma: float = 0.99,
+        train_freq: int | tuple[int, str] = 1,
+        gradient_steps: int = 1,
+        action_noise: ActionNoise | None = None,
+        replay_buffer_class: type[ReplayBuffer] | None = None,
+        replay_buffer_kwargs: dict[str, Any] | None = None,
+        context_length: int = 64,
+        max_grad_norm: float | None = None,
+        policy_kwargs: dict[str, Any] | None = None,
+        stats_window_size: int = 100,
+        tensorboard_log: str | None = None,
+        verbose: int = 0,
+        device: th.device | str = "auto",
+        seed: int | None = None,
+        _init_setup_model: bool = True,
         td_lambda: float = 0.0,
     ) -> None:
         self.context_length = check_context_length(context_length)
-        if not 0.0 <= td_lambda <= 1.0:
-            raise ValueError(f"td_lambda={td_lambda} is invalid: use a value in [0, 1] (0: one-step targets)")
-        self.td_lambda = float(td_lambda)
+        self.td_lambda = check_td_lambda(td_lambda)
         self.max_grad_norm = max_grad_norm
         self._rollout_state: PolicyState | None = None
-        history = _history_of(policy_kwargs)
         if env is not None and _init_setup_model:  # load() prepares its env from the saved history inputs
-            env, columns = prepare_env(env, history)
-            check_spaces(type(self).__name__, env.observation_space, env.action_space, columns, self.action_space_type)
-            policy_kwargs = {**(policy_kwargs or {}), "history_columns": columns}
+            env, policy_kwargs = self._wrap_new_env(env, policy_kwargs)
         super().__init__(
             policy,
             env,  # type: ignore[arg-type]
-            learning_rate,
+            learning_rate=learning_rate,
             buffer_size=buffer_size,
             learning_starts=learning_starts,
             batch_size=batch_size,
@@ -173,6 +137,14 @@ class RecurrentOffPolicyAlgorithm(OffPolicyAlgorithm):
             sde_support=False,
             supported_action_spaces=(self.action_space_type,),
         )
+        if _init_setup_model:
+            self._setup_model()
+
+    def _wrap_new_env(self, env: GymEnv | str, policy_kwargs: dict[str, Any] | None) -> tuple[GymEnv, dict[str, Any]]:
+        """The constructor's env, wrapped for the history inputs and checked, and the policy kwargs with its columns."""
+        env, columns = wrap_for_history(env, history_of(policy_kwargs))
+        check_spaces(type(self).__name__, env.observation_space, env.action_space, columns, self.action_space_type)
+        return env, {**(policy_kwargs or {}), "history_columns": columns}
 
     # ------------------------------------------------------------------------------ setup
     def _get_policy_from_name(self, policy_name: str) -> type[BasePolicy]:
@@ -186,10 +158,10 @@ class RecurrentOffPolicyAlgorithm(OffPolicyAlgorithm):
     @property
     def history_inputs(self) -> str:
         """The history-input string the model's encoders read (``"oa"``, ``"oar"``, ...)."""
-        return _history_of(self.policy_kwargs).spec
+        return history_of(self.policy_kwargs).spec
 
     def _history_columns(self) -> str:
-        return self.policy_kwargs.get("history_columns", _history_of(self.policy_kwargs).env_columns)
+        return self.policy_kwargs.get("history_columns", history_of(self.policy_kwargs).env_columns)
 
     def _setup_model(self) -> None:
         if self.replay_buffer_class is None:
@@ -218,10 +190,14 @@ class RecurrentOffPolicyAlgorithm(OffPolicyAlgorithm):
 
         Use it for evaluation environments (``evaluate_policy``, ``EvalCallback``) built by hand.
         """
-        return prepare_env(env, _history_of(self.policy_kwargs), self._history_columns())[0]
+        return wrap_for_history(env, history_of(self.policy_kwargs), self._history_columns())[0]
 
     def set_env(self, env: GymEnv, force_reset: bool = True) -> None:
-        super().set_env(self.wrap_history(env), force_reset=force_reset)
+        """SB3's ``set_env``; a gymnasium ``env`` is wrapped for the model's history inputs, other spaces are a clear error."""
+        env = self.wrap_history(env)
+        model = {"observation_space": self.observation_space, "action_space": self.action_space}
+        check_env_spaces(env, model, self.history_inputs, f"set the env of this {type(self).__name__}")
+        super().set_env(env, force_reset=force_reset)
         self._rollout_state = None
 
     @classmethod
@@ -241,15 +217,10 @@ class RecurrentOffPolicyAlgorithm(OffPolicyAlgorithm):
             if isinstance(path, io.BufferedIOBase):
                 path.seek(0)
             assert data is not None
-            history = _history_of(data.get("policy_kwargs"))
-            env, _ = prepare_env(env, history, data["policy_kwargs"].get("history_columns", history.env_columns))
-            for name in ("observation_space", "action_space"):
-                if model_space(getattr(env, name)) != data[name]:
-                    raise ValueError(
-                        f"Cannot load this {cls.__name__} onto the given env: its {name} {getattr(env, name)} differs "
-                        f"from the model's {data[name]}. Pass the env the model was trained on (with history_inputs="
-                        f"{history.spec!r}), or load without env to only predict."
-                    )
+            history = history_of(data.get("policy_kwargs"))
+            env, _ = wrap_for_history(env, history, data["policy_kwargs"].get("history_columns", history.env_columns))
+            doing = f"load this {cls.__name__} onto the given env"
+            check_env_spaces(env, data, history.spec, doing, "or load without env to only predict")
         return super().load(path, env, device, custom_objects, print_system_info, force_reset, **kwargs)
 
     # ------------------------------------------------------------------------------ rollouts
@@ -262,10 +233,20 @@ class RecurrentOffPolicyAlgorithm(OffPolicyAlgorithm):
         progress_bar: bool = False,
     ) -> tuple[int, BaseCallback]:
         env_resets = reset_num_timesteps or self._last_obs is None
-        result = super()._setup_learn(total_timesteps, callback, reset_num_timesteps, tb_log_name, progress_bar)
+        total_timesteps, callback = super()._setup_learn(
+            total_timesteps, callback, reset_num_timesteps, tb_log_name, progress_bar
+        )
         if env_resets:
             self._rollout_state = None
-        return result
+        if total_timesteps <= self.learning_starts:
+            warnings.warn(
+                f"{type(self).__name__}.learn() ends at {total_timesteps} env steps, which is not more than learning_starts="
+                f"{self.learning_starts}: no gradient step will be taken and the model stays untrained. Raise the number of "
+                "steps (rl-zoo3: -n / n_timesteps) above learning_starts, or lower learning_starts.",
+                UserWarning,
+                stacklevel=4,  # the caller of learn()
+            )
+        return total_timesteps, callback
 
     def _init_callback(self, callback: Any, progress_bar: bool = False) -> BaseCallback:
         callback = super()._init_callback(callback, progress_bar)
@@ -335,9 +316,51 @@ class RecurrentOffPolicyAlgorithm(OffPolicyAlgorithm):
         tb_log_name = tb_log_name or type(self).__name__
         return super().learn(total_timesteps, callback, log_interval, tb_log_name, reset_num_timesteps, progress_bar)
 
-    def _gradient_step(self, network: RecurrentNetwork, loss: th.Tensor) -> float:
-        """One optimiser step of ``network`` on ``loss``; returns its encoder's gradient norm (before clipping)."""
-        return optimizer_step(network.optimizer, loss, network.parameters(), self.max_grad_norm, network.encoder)
+    # ------------------------------------------------------------------------------ training
+    def train(self, gradient_steps: int, batch_size: int = 64) -> None:
+        """``gradient_steps`` updates (:meth:`_update`), each on ``batch_size`` sampled windows; logs their mean statistics."""
+        self.policy.set_training_mode(True)
+        self._update_learning_rate(self._optimizers())
+        logs: dict[str, list[float]] = defaultdict(list)
+        for _ in range(gradient_steps):
+            self._n_updates += 1
+            self._update(self._sample_batch(batch_size), logs)
+        self._record_train_logs(logs)
+
+    def _optimizers(self) -> list[th.optim.Optimizer]:
+        """The optimisers whose learning rate follows the schedule."""
+        return [self.actor.optimizer, self.critic.optimizer]
+
+    def _update(self, batch: SequenceBatch, logs: dict[str, list[float]]) -> None:
+        """One gradient step of the algorithm on ``batch``; appends its statistics to ``logs``."""
+        raise NotImplementedError
+
+    def _gradient_step(self, role: str, network: RecurrentNetwork, loss: th.Tensor, logs: dict[str, list[float]]) -> None:
+        """One optimiser step of ``network`` on ``loss``, logged as ``{role}_loss`` and ``{role}_rnn_grad_norm``.
+
+        The encoder's gradient norm is the one before clipping. A non-finite loss raises before the step.
+        """
+        loss_value, norm = optimizer_step(
+            network.optimizer,
+            loss,
+            network.parameters(),
+            self.max_grad_norm,
+            network.encoder,
+            check=lambda value: self._check_loss(f"{role}_loss", value),
+        )
+        logs[f"{role}_loss"].append(loss_value)
+        logs[f"{role}_rnn_grad_norm"].append(norm)
+
+    def _check_loss(self, name: str, value: float) -> float:
+        """``value``, or a :class:`NonFiniteLossError` naming the loss and the update if it is NaN or infinite."""
+        if not math.isfinite(value):
+            raise NonFiniteLossError(
+                f"{type(self).__name__}: {name} = {value} at update {self._n_updates} (after {self.num_timesteps} env "
+                "steps); that optimiser step was not taken. A NaN or infinite observation or reward reaches the loss "
+                "this way: wrap the training env with stable_baselines3.common.vec_env.VecCheckNan(env, "
+                "raise_exception=True) to find the step that returns it (or lower the learning rate if the losses diverged)."
+            )
+        return value
 
     def _critic_targets(self, batch: SequenceBatch, next_q: th.Tensor, next_bonus: th.Tensor | None = None) -> th.Tensor:
         """``y_t = r_t + gamma (1 - terminated_t) (bonus_{t+1} + Q'_{t+1})``, or its lambda-return if ``td_lambda > 0``.

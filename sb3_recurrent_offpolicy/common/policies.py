@@ -21,6 +21,7 @@ from sb3_recurrent_offpolicy.common.history import (
 )
 from sb3_recurrent_offpolicy.common.recurrent import HistoryEncoder, RecurrentCritic, RecurrentNetwork, check_rnn_type
 from sb3_recurrent_offpolicy.common.type_aliases import PolicyState, RNNHidden
+from sb3_recurrent_offpolicy.common.utils import one_hot
 
 _ACTION_SPACE_HINTS = {
     spaces.Box: ("a continuous Box", "For discrete actions use RecurrentSACD (SAC-Discrete)."),
@@ -131,25 +132,9 @@ class RecurrentOffPolicyPolicy(BasePolicy):
             normalize_images=False,
         )
         self.history = HistoryInputs.parse(history_inputs)
-        self.history_columns = check_history_columns(self.history.env_columns if history_columns is None else history_columns)
-        missing = set(self.history.env_columns) - set(self.history_columns)
-        if missing:
-            raise ValueError(
-                f"history_inputs={history_inputs!r} reads {sorted(missing)}, which the observations do not carry "
-                f"(history_columns={self.history_columns!r}): wrap the env with HistoryWrapper(env, {history_inputs!r})."
-            )
+        self.history_columns = self._checked_history_columns(history_columns)
         check_spaces(type(self).__name__, observation_space, action_space, self.history_columns, self.action_space_type)
-        image = is_image_space(observation_space)
-        if self.cnn and not image:
-            raise ValueError(
-                f"{type(self).__name__} embeds image observations with a CNN, but got {observation_space}: use the "
-                "Mlp*Policy aliases (e.g. MlpLstmPolicy) for vector observations."
-            )
-        if image and not is_image_space_channels_first(observation_space):
-            raise ValueError(
-                f"{type(self).__name__} reads channels-first images, got {observation_space}: wrap the VecEnv with "
-                "VecTransposeImage (the algorithms do it for you)."
-            )
+        self._check_image_space(observation_space)
         if net_arch is None:
             net_arch = [256, 256]
         self.net_arch = net_arch
@@ -169,6 +154,31 @@ class RecurrentOffPolicyPolicy(BasePolicy):
         self._build(lr_schedule)
 
     # ------------------------------------------------------------------------------ building
+    def _checked_history_columns(self, history_columns: str | None) -> str:
+        """The appended columns (default: those the history inputs read); they must hold what the inputs read."""
+        columns = check_history_columns(self.history.env_columns if history_columns is None else history_columns)
+        missing = set(self.history.env_columns) - set(columns)
+        if missing:
+            raise ValueError(
+                f"history_inputs={self.history.spec!r} reads {sorted(missing)}, which the observations do not carry "
+                f"(history_columns={columns!r}): wrap the env with HistoryWrapper(env, {self.history.spec!r})."
+            )
+        return columns
+
+    def _check_image_space(self, observation_space: spaces.Space) -> None:
+        """``Cnn*Policy`` needs images, and images must be channels-first (the algorithms transpose them)."""
+        image = is_image_space(observation_space)
+        if self.cnn and not image:
+            raise ValueError(
+                f"{type(self).__name__} embeds image observations with a CNN, but got {observation_space}: use the "
+                "Mlp*Policy aliases (e.g. MlpLstmPolicy) for vector observations."
+            )
+        if image and not is_image_space_channels_first(observation_space):  # type: ignore[arg-type]
+            raise ValueError(
+                f"{type(self).__name__} reads channels-first images, got {observation_space}: wrap the VecEnv with "
+                "VecTransposeImage (the algorithms do it for you)."
+            )
+
     def make_encoder(self) -> HistoryEncoder:
         return HistoryEncoder(
             self.obs_shape,
@@ -289,6 +299,11 @@ class RecurrentOffPolicyPolicy(BasePolicy):
         n_envs = obs_tensor.shape[0]
         hidden, prev_action = self.initial_state(n_envs) if state is None else self._state_from_numpy(state, n_envs)
         if episode_start is not None:
+            if np.size(episode_start) != n_envs:
+                raise ValueError(
+                    f"episode_start has {np.size(episode_start)} value(s) but the observation holds {n_envs} environment(s): "
+                    f"pass one boolean per environment, shape ({n_envs},) (True where an episode starts)."
+                )
             starts = th.as_tensor(np.asarray(episode_start, dtype=np.float32).reshape(n_envs), device=self.device)
             hidden, prev_action = reset_state(hidden, prev_action, starts)
         with th.no_grad():
@@ -307,7 +322,7 @@ class RecurrentOffPolicyPolicy(BasePolicy):
     def action_vector(self, buffer_actions: np.ndarray) -> np.ndarray:
         """The previous-action input the encoder reads: the action itself, or a one-hot of a discrete action."""
         if isinstance(self.action_space, spaces.Discrete):
-            return np.eye(self.action_dim, dtype=np.float32)[np.asarray(buffer_actions, dtype=np.int64).reshape(-1)]
+            return one_hot(np.reshape(buffer_actions, -1), self.action_dim)
         return np.asarray(buffer_actions, dtype=np.float32)
 
     def _predict(self, observation: PyTorchObs, deterministic: bool = False) -> th.Tensor:
@@ -317,3 +332,30 @@ class RecurrentOffPolicyPolicy(BasePolicy):
 
     def forward(self, observation: PyTorchObs, deterministic: bool = False) -> th.Tensor:
         return self._predict(observation, deterministic=deterministic)
+
+
+#: the policy aliases of every algorithm: name -> (RNN type, CNN embedder of image observations)
+POLICY_VARIANTS: dict[str, tuple[str, bool]] = {
+    "MlpLstmPolicy": ("lstm", False),
+    "MlpGruPolicy": ("gru", False),
+    "CnnLstmPolicy": ("lstm", True),
+    "CnnGruPolicy": ("gru", True),
+}
+
+
+def make_policy_aliases(policy: type[RecurrentOffPolicyPolicy]) -> dict[str, type[RecurrentOffPolicyPolicy]]:
+    """The aliases of :data:`POLICY_VARIANTS` for ``policy`` (an algorithm's ``policy_aliases``), in that order.
+
+    ``MlpLstmPolicy`` is ``policy`` itself; the others are subclasses that only change the default
+    RNN type and the CNN flag. Assign them to their names in ``policy``'s module, so that they are
+    importable from it (and pickled by reference in saved models).
+    """
+    aliases: dict[str, type[RecurrentOffPolicyPolicy]] = {}
+    for name, (rnn_type, cnn) in POLICY_VARIANTS.items():
+        if (rnn_type, cnn) == (policy.default_rnn_type, policy.cnn):
+            aliases[name] = policy
+            continue
+        what = f"{rnn_type.upper()} encoders" + (" and CNN embedders of image observations" if cnn else "")
+        attributes = {"__module__": policy.__module__, "__doc__": f":class:`{policy.__name__}` with {what}."}
+        aliases[name] = type(name, (policy,), {**attributes, "default_rnn_type": rnn_type, "cnn": cnn})
+    return aliases

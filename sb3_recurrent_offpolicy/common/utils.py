@@ -2,15 +2,41 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 
+import numpy as np
 import torch as th
 from torch import nn
+
+
+def one_hot(indices: np.ndarray, n: int) -> np.ndarray:
+    """float32 one-hot vectors of ``n`` entries for integer ``indices`` of any shape (shape ``(*indices.shape, n)``)."""
+    return np.eye(n, dtype=np.float32)[np.asarray(indices, dtype=np.int64)]
+
+
+class NonFiniteLossError(ValueError):
+    """A training loss is NaN or infinite (the update that computed it is not applied).
+
+    A ``ValueError``, so that tools treating bad hyperparameters as such (rl-zoo3 prunes an optuna
+    trial on it) handle a diverging trial.
+    """
 
 
 def masked_mean(values: th.Tensor, mask: th.Tensor) -> th.Tensor:
     """``sum(mask * values) / max(sum(mask), 1)``: the mean over the real (unpadded) steps."""
     return (values * mask).sum() / mask.sum().clamp(min=1.0)
+
+
+def critic_loss(q_values: list[th.Tensor], target_q: th.Tensor, mask: th.Tensor) -> th.Tensor:
+    """``sum_i masked_mean((Q_i(h_t, a_t) - y_t)^2)``: the squared TD errors of every Q head over the real steps."""
+    return sum(masked_mean((q - target_q) ** 2, mask) for q in q_values)  # type: ignore[return-value]
+
+
+def check_td_lambda(td_lambda: float) -> float:
+    """Validate the lambda of the critic targets: a number in [0, 1]."""
+    if not 0.0 <= td_lambda <= 1.0:
+        raise ValueError(f"td_lambda={td_lambda} is invalid: use a value in [0, 1] (0: one-step targets)")
+    return float(td_lambda)
 
 
 def lambda_returns(kept: th.Tensor, bootstrap: th.Tensor, mask: th.Tensor, gamma: float, td_lambda: float) -> th.Tensor:
@@ -62,27 +88,36 @@ def optimizer_step(
     params: Iterable[th.Tensor],
     max_grad_norm: float | None,
     monitor: nn.Module,
-) -> float:
-    """``zero_grad``, backward, optional gradient-norm clipping, step; returns ``monitor``'s gradient norm before clipping."""
+    check: Callable[[float], float] = float,
+) -> tuple[float, float]:
+    """``zero_grad``, backward, optional gradient-norm clipping, step.
+
+    :param check: called with the loss value after the backward pass and before the step; it may raise
+        (a non-finite loss) so that the parameters are left as they were
+    :return: the loss value and ``monitor``'s gradient norm before clipping
+    """
     optimizer.zero_grad(set_to_none=True)
     loss.backward()
     norm = grad_norm(monitor)
+    value = check(loss.item())  # the gradient norm above has already waited for the backward pass
     if max_grad_norm is not None:
         th.nn.utils.clip_grad_norm_(list(params), max_grad_norm)
     optimizer.step()
-    return norm
+    return value, norm
 
 
 class frozen:
-    """Context manager that stops gradients into some parameters (their ``requires_grad`` is restored on exit)."""
+    """Context manager that stops gradients into some parameters; each one's ``requires_grad`` is restored on exit."""
 
     def __init__(self, params: list[nn.Parameter]) -> None:
         self.params = params
+        self._saved: list[bool] = []
 
     def __enter__(self) -> None:
+        self._saved = [p.requires_grad for p in self.params]
         for p in self.params:
             p.requires_grad_(False)
 
     def __exit__(self, *exc: object) -> None:
-        for p in self.params:
-            p.requires_grad_(True)
+        for p, requires_grad in zip(self.params, self._saved):
+            p.requires_grad_(requires_grad)

@@ -1,6 +1,6 @@
 """Policies of RecurrentSAC: a squashed-Gaussian recurrent actor, twin recurrent critics and their targets."""
 
-from sb3_recurrent_offpolicy.common.policies import RecurrentOffPolicyPolicy
+from sb3_recurrent_offpolicy.common.policies import RecurrentOffPolicyPolicy, make_policy_aliases
 from sb3_recurrent_offpolicy.common.recurrent import HistoryEncoder, SquashedGaussianActor
 
 
@@ -13,24 +13,6 @@ class RecurrentSACPolicy(RecurrentOffPolicyPolicy):
         return SquashedGaussianActor(encoder, self.action_dim, self.pi_arch)
 
 
-#: LSTM encoders (the default).
-MlpLstmPolicy = RecurrentSACPolicy
-
-
-class MlpGruPolicy(RecurrentSACPolicy):
-    """:class:`RecurrentSACPolicy` with GRU encoders."""
-
-    default_rnn_type = "gru"
-
-
-class CnnLstmPolicy(RecurrentSACPolicy):
-    """:class:`RecurrentSACPolicy` with LSTM encoders and CNN embedders of image observations."""
-
-    cnn = True
-
-
-class CnnGruPolicy(RecurrentSACPolicy):
-    """:class:`RecurrentSACPolicy` with GRU encoders and CNN embedders of image observations."""
-
-    default_rnn_type = "gru"
-    cnn = True
+#: ``MlpLstmPolicy`` (RecurrentSACPolicy itself), ``MlpGruPolicy``, ``CnnLstmPolicy``, ``CnnGruPolicy``
+POLICY_ALIASES = make_policy_aliases(RecurrentSACPolicy)
+MlpLstmPolicy, MlpGruPolicy, CnnLstmPolicy, CnnGruPolicy = POLICY_ALIASES.values()

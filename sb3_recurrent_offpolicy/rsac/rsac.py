@@ -12,8 +12,22 @@ from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, Schedule
 
 from sb3_recurrent_offpolicy.common.off_policy_algorithm import RecurrentOffPolicyAlgorithm
-from sb3_recurrent_offpolicy.common.utils import frozen, masked_mean, polyak_update
-from sb3_recurrent_offpolicy.rsac.policies import CnnGruPolicy, CnnLstmPolicy, MlpGruPolicy, MlpLstmPolicy, RecurrentSACPolicy
+from sb3_recurrent_offpolicy.common.type_aliases import SequenceBatch
+from sb3_recurrent_offpolicy.common.utils import critic_loss, frozen, masked_mean, polyak_update
+from sb3_recurrent_offpolicy.rsac.policies import POLICY_ALIASES, RecurrentSACPolicy
+
+
+def actor_loss(log_prob: th.Tensor, q_pi: th.Tensor, ent_coef: th.Tensor, mask: th.Tensor) -> th.Tensor:
+    """``masked_mean(alpha log pi(a_t|h_t) - min_i Q_i(h_t, a_t))``, ``a_t ~ pi(.|h_t)`` reparameterised."""
+    return masked_mean(ent_coef * log_prob - q_pi, mask)
+
+
+def entropy_coef_loss(log_ent_coef: th.Tensor, entropy: th.Tensor, target_entropy: float, mask: th.Tensor) -> th.Tensor:
+    """``masked_mean(log_alpha * (H(pi(.|h_t)) - target_entropy))``: alpha grows while the entropy is below target.
+
+    ``entropy`` is the policy's entropy at ``h_t`` (SAC: the estimate ``-log pi(a_t|h_t)``; SAC-Discrete: exact).
+    """
+    return masked_mean(log_ent_coef * (entropy - target_entropy).detach(), mask)
 
 
 class RecurrentSAC(RecurrentOffPolicyAlgorithm):
@@ -55,12 +69,7 @@ class RecurrentSAC(RecurrentOffPolicyAlgorithm):
         return to the window's end); see :func:`~sb3_recurrent_offpolicy.common.utils.lambda_returns`
     """
 
-    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {
-        "MlpLstmPolicy": MlpLstmPolicy,
-        "MlpGruPolicy": MlpGruPolicy,
-        "CnnLstmPolicy": CnnLstmPolicy,
-        "CnnGruPolicy": CnnGruPolicy,
-    }
+    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = POLICY_ALIASES  # type: ignore[assignment]
     policy: RecurrentSACPolicy
 
     def __init__(
@@ -92,37 +101,35 @@ class RecurrentSAC(RecurrentOffPolicyAlgorithm):
         _init_setup_model: bool = True,
         td_lambda: float = 0.0,
     ) -> None:
-        super().__init__(
-            policy,
-            env,
-            learning_rate,
-            buffer_size,
-            learning_starts,
-            batch_size,
-            tau,
-            gamma,
-            train_freq,
-            gradient_steps,
-            action_noise,
-            replay_buffer_class,
-            replay_buffer_kwargs,
-            context_length,
-            max_grad_norm,
-            policy_kwargs,
-            stats_window_size,
-            tensorboard_log,
-            verbose,
-            device,
-            seed,
-            _init_setup_model,
-            td_lambda,
-        )
         self.ent_coef = ent_coef
         self.target_entropy = target_entropy
         self.target_update_interval = target_update_interval
         self.ent_coef_optimizer: th.optim.Adam | None = None
-        if _init_setup_model:
-            self._setup_model()
+        super().__init__(
+            policy,
+            env,
+            learning_rate=learning_rate,
+            buffer_size=buffer_size,
+            learning_starts=learning_starts,
+            batch_size=batch_size,
+            tau=tau,
+            gamma=gamma,
+            train_freq=train_freq,
+            gradient_steps=gradient_steps,
+            action_noise=action_noise,
+            replay_buffer_class=replay_buffer_class,
+            replay_buffer_kwargs=replay_buffer_kwargs,
+            context_length=context_length,
+            max_grad_norm=max_grad_norm,
+            policy_kwargs=policy_kwargs,
+            stats_window_size=stats_window_size,
+            tensorboard_log=tensorboard_log,
+            verbose=verbose,
+            device=device,
+            seed=seed,
+            _init_setup_model=_init_setup_model,
+            td_lambda=td_lambda,
+        )
 
     def _setup_model(self) -> None:
         super()._setup_model()
@@ -148,72 +155,56 @@ class RecurrentSAC(RecurrentOffPolicyAlgorithm):
         self.critic, self.critic_target = self.policy.critic, self.policy.critic_target
         self._critic_params, self._critic_target_params = list(self.critic.parameters()), list(self.critic_target.parameters())
 
-    def train(self, gradient_steps: int, batch_size: int = 64) -> None:
-        self.policy.set_training_mode(True)
-        optimizers = [self.actor.optimizer, self.critic.optimizer]
-        if self.ent_coef_optimizer is not None:
-            optimizers.append(self.ent_coef_optimizer)
-        self._update_learning_rate(optimizers)
-        keys = (
-            "ent_coef",
-            "ent_coef_loss",
-            "critic_loss",
-            "q_values",
-            "critic_rnn_grad_norm",
-            "actor_loss",
-            "actor_rnn_grad_norm",
-        )
-        logs: dict[str, list[float]] = {k: [] for k in keys}
+    def _optimizers(self) -> list[th.optim.Optimizer]:
+        learned_ent_coef = [] if self.ent_coef_optimizer is None else [self.ent_coef_optimizer]
+        return [*super()._optimizers(), *learned_ent_coef]
 
-        for _ in range(gradient_steps):
-            self._n_updates += 1
-            batch = self._sample_batch(batch_size)
-            obs, prev_actions, mask = batch.observations, batch.prev_actions, batch.mask  # o_0..o_T, a_{-1}..a_{T-1}
-            obs_t, prev_actions_t = obs[:, :-1], prev_actions[:, :-1]  # the T steps that have a transition
+    def _entropy_coef(self, entropy: th.Tensor, mask: th.Tensor, logs: dict[str, list[float]]) -> th.Tensor:
+        """The entropy coefficient ``alpha`` of this update: the fixed one, or the learned one before its own step.
 
-            # one actor pass over the T + 1 steps: a_t ~ pi(.|h_t) for the actor loss (t < T) and the target (t > 0)
+        :param entropy: ``(B, T)`` the policy's entropy at ``h_t`` (an estimate for SAC), for the learned one's loss
+        """
+        if self.ent_coef_optimizer is None:
+            ent_coef = self.ent_coef_tensor
+        else:
+            ent_coef = th.exp(self.log_ent_coef.detach())
+            loss = entropy_coef_loss(self.log_ent_coef, entropy, self.target_entropy, mask)  # type: ignore[arg-type]
+            self.ent_coef_optimizer.zero_grad()
+            loss.backward()
+            logs["ent_coef_loss"].append(self._check_loss("ent_coef_loss", loss.item()))
+            self.ent_coef_optimizer.step()
+        logs["ent_coef"].append(ent_coef.item())
+        return ent_coef
+
+    def _update(self, batch: SequenceBatch, logs: dict[str, list[float]]) -> None:
+        obs, prev_actions, mask = batch.observations, batch.prev_actions, batch.mask  # o_0..o_T, a_{-1}..a_{T-1}
+        obs_t, prev_actions_t = obs[:, :-1], prev_actions[:, :-1]  # the T steps that have a transition
+
+        # one actor pass over the T + 1 steps: a_t ~ pi(.|h_t) for the actor loss (t < T) and the target (t > 0)
+        actions_pi, log_prob = self.actor.act_with_log_prob(self.actor.memory(obs, prev_actions), obs)
+        ent_coef = self._entropy_coef(-log_prob[:, :-1], mask, logs)  # -log pi(a_t|h_t): a one-sample entropy estimate
+
+        with th.no_grad():
+            # y_t = r_t + gamma * (1 - terminated_t) * (min_i Q'_i(h'_{t+1}, a_{t+1}) - alpha * log pi(a_{t+1}|h_{t+1}))
+            # (lambda-return if td_lambda > 0)
+            target_memory = self.critic_target.memory(obs, prev_actions)[:, 1:]
+            next_q = th.stack(self.critic_target.q_values(target_memory, obs[:, 1:], actions_pi[:, 1:])).min(dim=0).values
+            target_q = self._critic_targets(batch, next_q, next_bonus=-ent_coef * log_prob[:, 1:])
+
+        critic_memory = self.critic.memory(obs_t, prev_actions_t)
+        q_values = self.critic.q_values(critic_memory, obs_t, batch.actions)
+        self._gradient_step("critic", self.critic, 0.5 * critic_loss(q_values, target_q, mask), logs)
+        logs["q_values"].append(masked_mean(q_values[0].detach(), mask).item())
+
+        if self.policy.shared_encoder:  # the critic step changed the shared encoder: run it again
             actions_pi, log_prob = self.actor.act_with_log_prob(self.actor.memory(obs, prev_actions), obs)
+        # the critic's RNN outputs are reused: the actor loss does not train the critic's encoder
+        with frozen(self.critic.head_parameters()):
+            q_pi = th.stack(self.critic.q_values(critic_memory.detach(), obs_t, actions_pi[:, :-1])).min(dim=0).values
+            self._gradient_step("actor", self.actor, actor_loss(log_prob[:, :-1], q_pi, ent_coef, mask), logs)
 
-            # alpha: minimise -masked_mean(log_alpha * (log pi(a_t|h_t) + target_entropy))
-            if self.ent_coef_optimizer is not None:
-                ent_coef = th.exp(self.log_ent_coef.detach())
-                ent_coef_loss = -masked_mean(self.log_ent_coef * (log_prob[:, :-1] + self.target_entropy).detach(), mask)
-                self.ent_coef_optimizer.zero_grad()
-                ent_coef_loss.backward()
-                self.ent_coef_optimizer.step()
-                logs["ent_coef_loss"].append(ent_coef_loss.item())
-            else:
-                ent_coef = self.ent_coef_tensor
-            logs["ent_coef"].append(ent_coef.item())
-
-            with th.no_grad():
-                # y_t = r_t + gamma * (1 - terminated_t) * (min_i Q'_i(h'_{t+1}, a_{t+1}) - alpha * log pi(a_{t+1}|h_{t+1}))
-                # (lambda-return if td_lambda > 0)
-                target_memory = self.critic_target.memory(obs, prev_actions)[:, 1:]
-                next_q = th.stack(self.critic_target.q_values(target_memory, obs[:, 1:], actions_pi[:, 1:])).min(dim=0).values
-                target_q = self._critic_targets(batch, next_q, next_bonus=-ent_coef * log_prob[:, 1:])
-
-            # critic: 1/2 sum_i masked_mean((Q_i(h_t, a_t) - y_t)^2)
-            critic_memory = self.critic.memory(obs_t, prev_actions_t)
-            q_values = self.critic.q_values(critic_memory, obs_t, batch.actions)
-            critic_loss = 0.5 * sum(masked_mean((q - target_q) ** 2, mask) for q in q_values)
-            logs["critic_rnn_grad_norm"].append(self._gradient_step(self.critic, critic_loss))
-            logs["critic_loss"].append(critic_loss.item())
-            logs["q_values"].append(masked_mean(q_values[0].detach(), mask).item())
-
-            if self.policy.shared_encoder:  # the critic step changed the shared encoder: run it again
-                actions_pi, log_prob = self.actor.act_with_log_prob(self.actor.memory(obs, prev_actions), obs)
-            # actor: masked_mean(alpha * log pi(a_t|h_t) - min_i Q_i(h_t, a_t)), reusing the critic's RNN outputs
-            with frozen(self.critic.head_parameters()):
-                q_pi = th.stack(self.critic.q_values(critic_memory.detach(), obs_t, actions_pi[:, :-1])).min(dim=0).values
-                actor_loss = masked_mean(ent_coef * log_prob[:, :-1] - q_pi, mask)
-                logs["actor_rnn_grad_norm"].append(self._gradient_step(self.actor, actor_loss))
-            logs["actor_loss"].append(actor_loss.item())
-
-            if self._n_updates % self.target_update_interval == 0:
-                polyak_update(self._critic_params, self._critic_target_params, self.tau)
-
-        self._record_train_logs(logs)
+        if self._n_updates % self.target_update_interval == 0:
+            polyak_update(self._critic_params, self._critic_target_params, self.tau)
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
         if self.ent_coef_optimizer is not None:

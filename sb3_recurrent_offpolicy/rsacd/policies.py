@@ -2,7 +2,7 @@
 
 from gymnasium import spaces
 
-from sb3_recurrent_offpolicy.common.policies import RecurrentOffPolicyPolicy
+from sb3_recurrent_offpolicy.common.policies import RecurrentOffPolicyPolicy, make_policy_aliases
 from sb3_recurrent_offpolicy.common.recurrent import CategoricalActor, DiscreteCritic, HistoryEncoder
 
 
@@ -24,24 +24,6 @@ class RecurrentSACDPolicy(RecurrentOffPolicyPolicy):
         return DiscreteCritic(encoder, self.action_dim, self.qf_arch, self.n_critics)
 
 
-#: LSTM encoders (the default).
-MlpLstmPolicy = RecurrentSACDPolicy
-
-
-class MlpGruPolicy(RecurrentSACDPolicy):
-    """:class:`RecurrentSACDPolicy` with GRU encoders."""
-
-    default_rnn_type = "gru"
-
-
-class CnnLstmPolicy(RecurrentSACDPolicy):
-    """:class:`RecurrentSACDPolicy` with LSTM encoders and CNN embedders of image observations."""
-
-    cnn = True
-
-
-class CnnGruPolicy(RecurrentSACDPolicy):
-    """:class:`RecurrentSACDPolicy` with GRU encoders and CNN embedders of image observations."""
-
-    default_rnn_type = "gru"
-    cnn = True
+#: ``MlpLstmPolicy`` (RecurrentSACDPolicy itself), ``MlpGruPolicy``, ``CnnLstmPolicy``, ``CnnGruPolicy``
+POLICY_ALIASES = make_policy_aliases(RecurrentSACDPolicy)
+MlpLstmPolicy, MlpGruPolicy, CnnLstmPolicy, CnnGruPolicy = POLICY_ALIASES.values()

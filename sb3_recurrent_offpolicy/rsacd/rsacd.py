@@ -11,15 +11,10 @@ from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, Schedule
 
-from sb3_recurrent_offpolicy.common.utils import masked_mean, polyak_update
+from sb3_recurrent_offpolicy.common.type_aliases import SequenceBatch
+from sb3_recurrent_offpolicy.common.utils import critic_loss, masked_mean, polyak_update
 from sb3_recurrent_offpolicy.rsac.rsac import RecurrentSAC
-from sb3_recurrent_offpolicy.rsacd.policies import (
-    CnnGruPolicy,
-    CnnLstmPolicy,
-    MlpGruPolicy,
-    MlpLstmPolicy,
-    RecurrentSACDPolicy,
-)
+from sb3_recurrent_offpolicy.rsacd.policies import POLICY_ALIASES, RecurrentSACDPolicy
 
 
 def soft_value(pi: th.Tensor, log_pi: th.Tensor, q: th.Tensor, ent_coef: th.Tensor) -> th.Tensor:
@@ -30,13 +25,6 @@ def soft_value(pi: th.Tensor, log_pi: th.Tensor, q: th.Tensor, ent_coef: th.Tens
 def actor_loss_discrete(pi: th.Tensor, log_pi: th.Tensor, q: th.Tensor, ent_coef: th.Tensor, mask: th.Tensor) -> th.Tensor:
     """``masked_mean(sum_a pi(a|h_t) [alpha log pi(a|h_t) - Q(h_t, a)])``: minus the soft value."""
     return masked_mean(-soft_value(pi, log_pi, q, ent_coef), mask)
-
-
-def entropy_coef_loss_discrete(
-    log_ent_coef: th.Tensor, entropy: th.Tensor, target_entropy: float, mask: th.Tensor
-) -> th.Tensor:
-    """``masked_mean(log_alpha * (H(pi(.|h_t)) - target_entropy))``: alpha grows while the entropy is below target."""
-    return masked_mean(log_ent_coef * (entropy - target_entropy).detach(), mask)
 
 
 class RecurrentSACD(RecurrentSAC):
@@ -55,12 +43,7 @@ class RecurrentSACD(RecurrentSAC):
     The other parameters are :class:`RecurrentSAC`'s (``action_noise`` does not apply).
     """
 
-    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {
-        "MlpLstmPolicy": MlpLstmPolicy,
-        "MlpGruPolicy": MlpGruPolicy,
-        "CnnLstmPolicy": CnnLstmPolicy,
-        "CnnGruPolicy": CnnGruPolicy,
-    }
+    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = POLICY_ALIASES  # type: ignore[assignment]
     policy: RecurrentSACDPolicy  # type: ignore[assignment]
     action_space_type = spaces.Discrete
 
@@ -127,77 +110,37 @@ class RecurrentSACD(RecurrentSAC):
             self.target_entropy = self.target_entropy_ratio * float(np.log(self.action_space.n))  # type: ignore[attr-defined]
         super()._setup_model()
 
-    def train(self, gradient_steps: int, batch_size: int = 32) -> None:
-        self.policy.set_training_mode(True)
-        optimizers = [self.actor.optimizer, self.critic.optimizer]
-        if self.ent_coef_optimizer is not None:
-            optimizers.append(self.ent_coef_optimizer)
-        self._update_learning_rate(optimizers)
-        keys = (
-            "ent_coef",
-            "ent_coef_loss",
-            "entropy",
-            "critic_loss",
-            "q_values",
-            "critic_rnn_grad_norm",
-            "actor_loss",
-            "actor_rnn_grad_norm",
-        )
-        logs: dict[str, list[float]] = {k: [] for k in keys}
+    def _update(self, batch: SequenceBatch, logs: dict[str, list[float]]) -> None:
+        obs, prev_actions, mask = batch.observations, batch.prev_actions, batch.mask  # o_0..o_T, one-hot a_{-1}..a_{T-1}
+        obs_t, prev_actions_t = obs[:, :-1], prev_actions[:, :-1]
 
-        for _ in range(gradient_steps):
-            self._n_updates += 1
-            batch = self._sample_batch(batch_size)
-            obs, prev_actions, mask = batch.observations, batch.prev_actions, batch.mask  # o_0..o_T, one-hot a_{-1}..a_{T-1}
-            obs_t, prev_actions_t = obs[:, :-1], prev_actions[:, :-1]
+        # one actor pass over the T + 1 steps: pi(.|h_t) for the actor loss (t < T) and the target (t > 0)
+        log_pi = self.actor.log_probs(self.actor.memory(obs, prev_actions), obs)  # (B, T + 1, |A|)
+        pi = log_pi.exp()
+        entropy = -(pi * log_pi).sum(dim=-1)  # H(pi(.|h_t)), (B, T + 1)
+        logs["entropy"].append(masked_mean(entropy[:, :-1].detach(), mask).item())
+        ent_coef = self._entropy_coef(entropy[:, :-1], mask, logs)
 
-            # one actor pass over the T + 1 steps: pi(.|h_t) for the actor loss (t < T) and the target (t > 0)
-            log_pi = self.actor.log_probs(self.actor.memory(obs, prev_actions), obs)  # (B, T + 1, |A|)
+        with th.no_grad():
+            # y_t = r_t + gamma * (1 - terminated_t) * V'(h_{t+1})  (lambda-return if td_lambda > 0),
+            # V'(h_{t+1}) = sum_a pi(a|h_{t+1}) [min_i Q'_i(h'_{t+1}, a) - alpha log pi(a|h_{t+1})]
+            #             = E_pi[min_i Q'_i(h'_{t+1}, .)] + alpha H(pi(.|h_{t+1}))
+            target_memory = self.critic_target.memory(obs, prev_actions)[:, 1:]
+            next_q = th.stack(self.critic_target.q_values(target_memory, obs[:, 1:])).min(dim=0).values
+            target_q = self._critic_targets(batch, (pi[:, 1:] * next_q).sum(dim=-1), next_bonus=ent_coef * entropy[:, 1:])
+
+        critic_memory = self.critic.memory(obs_t, prev_actions_t)
+        q_values = [q.gather(-1, batch.actions.unsqueeze(-1)).squeeze(-1) for q in self.critic.q_values(critic_memory, obs_t)]
+        self._gradient_step("critic", self.critic, 0.5 * critic_loss(q_values, target_q, mask), logs)
+        logs["q_values"].append(masked_mean(q_values[0].detach(), mask).item())
+
+        if self.policy.shared_encoder:  # the critic step changed the shared encoder: run it again
+            log_pi = self.actor.log_probs(self.actor.memory(obs, prev_actions), obs)
             pi = log_pi.exp()
-            entropy = -(pi * log_pi).sum(dim=-1)  # H(pi(.|h_t)), (B, T + 1)
-            logs["entropy"].append(masked_mean(entropy[:, :-1].detach(), mask).item())
+        # the expectation over actions needs no gradient through Q: the critic's RNN outputs are reused
+        with th.no_grad():
+            q_pi = th.stack(self.critic.q_values(critic_memory.detach(), obs_t)).min(dim=0).values
+        self._gradient_step("actor", self.actor, actor_loss_discrete(pi[:, :-1], log_pi[:, :-1], q_pi, ent_coef, mask), logs)
 
-            # alpha: minimise masked_mean(log_alpha * (H_t - target_entropy))
-            if self.ent_coef_optimizer is not None:
-                ent_coef = th.exp(self.log_ent_coef.detach())
-                ent_coef_loss = entropy_coef_loss_discrete(self.log_ent_coef, entropy[:, :-1], self.target_entropy, mask)
-                self.ent_coef_optimizer.zero_grad()
-                ent_coef_loss.backward()
-                self.ent_coef_optimizer.step()
-                logs["ent_coef_loss"].append(ent_coef_loss.item())
-            else:
-                ent_coef = self.ent_coef_tensor
-            logs["ent_coef"].append(ent_coef.item())
-
-            with th.no_grad():
-                # y_t = r_t + gamma * (1 - terminated_t) * V'(h_{t+1})  (lambda-return if td_lambda > 0),
-                # V'(h_{t+1}) = sum_a pi(a|h_{t+1}) [min_i Q'_i(h'_{t+1}, a) - alpha log pi(a|h_{t+1})]
-                #             = E_pi[min_i Q'_i(h'_{t+1}, .)] + alpha H(pi(.|h_{t+1}))
-                target_memory = self.critic_target.memory(obs, prev_actions)[:, 1:]
-                next_q = th.stack(self.critic_target.q_values(target_memory, obs[:, 1:])).min(dim=0).values
-                target_q = self._critic_targets(batch, (pi[:, 1:] * next_q).sum(dim=-1), next_bonus=ent_coef * entropy[:, 1:])
-
-            # critic: 1/2 sum_i masked_mean((Q_i(h_t, a_t) - y_t)^2)
-            critic_memory = self.critic.memory(obs_t, prev_actions_t)
-            q_values = [
-                q.gather(-1, batch.actions.unsqueeze(-1)).squeeze(-1) for q in self.critic.q_values(critic_memory, obs_t)
-            ]
-            critic_loss = 0.5 * sum(masked_mean((q - target_q) ** 2, mask) for q in q_values)
-            logs["critic_rnn_grad_norm"].append(self._gradient_step(self.critic, critic_loss))
-            logs["critic_loss"].append(critic_loss.item())
-            logs["q_values"].append(masked_mean(q_values[0].detach(), mask).item())
-
-            if self.policy.shared_encoder:  # the critic step changed the shared encoder: run it again
-                log_pi = self.actor.log_probs(self.actor.memory(obs, prev_actions), obs)
-                pi = log_pi.exp()
-            # actor: masked_mean(sum_a pi(a|h_t) [alpha log pi(a|h_t) - min_i Q_i(h_t, a)]), reusing the critic's RNN outputs
-            with th.no_grad():
-                q_pi = th.stack(self.critic.q_values(critic_memory.detach(), obs_t)).min(dim=0).values
-            actor_loss = actor_loss_discrete(pi[:, :-1], log_pi[:, :-1], q_pi, ent_coef, mask)
-            logs["actor_rnn_grad_norm"].append(self._gradient_step(self.actor, actor_loss))
-            logs["actor_loss"].append(actor_loss.item())
-
-            if self._n_updates % self.target_update_interval == 0:
-                polyak_update(self._critic_params, self._critic_target_params, self.tau)
-
-        self._record_train_logs(logs)
+        if self._n_updates % self.target_update_interval == 0:
+            polyak_update(self._critic_params, self._critic_target_params, self.tau)

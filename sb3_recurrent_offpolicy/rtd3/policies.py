@@ -1,6 +1,6 @@
 """Policies of RecurrentTD3: a deterministic recurrent actor, twin recurrent critics, and their targets."""
 
-from sb3_recurrent_offpolicy.common.policies import RecurrentOffPolicyPolicy
+from sb3_recurrent_offpolicy.common.policies import RecurrentOffPolicyPolicy, make_policy_aliases
 from sb3_recurrent_offpolicy.common.recurrent import DeterministicActor, HistoryEncoder
 
 
@@ -15,24 +15,6 @@ class RecurrentTD3Policy(RecurrentOffPolicyPolicy):
         return DeterministicActor(encoder, self.action_dim, self.pi_arch)
 
 
-#: LSTM encoders (the default).
-MlpLstmPolicy = RecurrentTD3Policy
-
-
-class MlpGruPolicy(RecurrentTD3Policy):
-    """:class:`RecurrentTD3Policy` with GRU encoders."""
-
-    default_rnn_type = "gru"
-
-
-class CnnLstmPolicy(RecurrentTD3Policy):
-    """:class:`RecurrentTD3Policy` with LSTM encoders and CNN embedders of image observations."""
-
-    cnn = True
-
-
-class CnnGruPolicy(RecurrentTD3Policy):
-    """:class:`RecurrentTD3Policy` with GRU encoders and CNN embedders of image observations."""
-
-    default_rnn_type = "gru"
-    cnn = True
+#: ``MlpLstmPolicy`` (RecurrentTD3Policy itself), ``MlpGruPolicy``, ``CnnLstmPolicy``, ``CnnGruPolicy``
+POLICY_ALIASES = make_policy_aliases(RecurrentTD3Policy)
+MlpLstmPolicy, MlpGruPolicy, CnnLstmPolicy, CnnGruPolicy = POLICY_ALIASES.values()

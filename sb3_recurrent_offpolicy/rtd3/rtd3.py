@@ -13,8 +13,14 @@ from stable_baselines3.common.type_aliases import GymEnv, Schedule
 from torch import nn
 
 from sb3_recurrent_offpolicy.common.off_policy_algorithm import RecurrentOffPolicyAlgorithm
-from sb3_recurrent_offpolicy.common.utils import frozen, masked_mean, polyak_update
-from sb3_recurrent_offpolicy.rtd3.policies import CnnGruPolicy, CnnLstmPolicy, MlpGruPolicy, MlpLstmPolicy, RecurrentTD3Policy
+from sb3_recurrent_offpolicy.common.type_aliases import SequenceBatch
+from sb3_recurrent_offpolicy.common.utils import critic_loss, frozen, masked_mean, polyak_update
+from sb3_recurrent_offpolicy.rtd3.policies import POLICY_ALIASES, RecurrentTD3Policy
+
+
+def actor_loss(q_pi: th.Tensor, mask: th.Tensor) -> th.Tensor:
+    """``-masked_mean(Q_1(h_t, mu(h_t)))``."""
+    return -masked_mean(q_pi, mask)
 
 
 class RecurrentTD3(RecurrentOffPolicyAlgorithm):
@@ -56,12 +62,7 @@ class RecurrentTD3(RecurrentOffPolicyAlgorithm):
         return to the window's end); see :func:`~sb3_recurrent_offpolicy.common.utils.lambda_returns`
     """
 
-    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {
-        "MlpLstmPolicy": MlpLstmPolicy,
-        "MlpGruPolicy": MlpGruPolicy,
-        "CnnLstmPolicy": CnnLstmPolicy,
-        "CnnGruPolicy": CnnGruPolicy,
-    }
+    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = POLICY_ALIASES  # type: ignore[assignment]
     policy: RecurrentTD3Policy
 
     def __init__(
@@ -94,37 +95,35 @@ class RecurrentTD3(RecurrentOffPolicyAlgorithm):
         _init_setup_model: bool = True,
         td_lambda: float = 0.0,
     ) -> None:
-        super().__init__(
-            policy,
-            env,
-            learning_rate,
-            buffer_size,
-            learning_starts,
-            batch_size,
-            tau,
-            gamma,
-            train_freq,
-            gradient_steps,
-            action_noise,
-            replay_buffer_class,
-            replay_buffer_kwargs,
-            context_length,
-            max_grad_norm,
-            policy_kwargs,
-            stats_window_size,
-            tensorboard_log,
-            verbose,
-            device,
-            seed,
-            _init_setup_model,
-            td_lambda,
-        )
         self.exploration_noise = exploration_noise
         self.policy_delay = policy_delay
         self.target_policy_noise = target_policy_noise
         self.target_noise_clip = target_noise_clip
-        if _init_setup_model:
-            self._setup_model()
+        super().__init__(
+            policy,
+            env,
+            learning_rate=learning_rate,
+            buffer_size=buffer_size,
+            learning_starts=learning_starts,
+            batch_size=batch_size,
+            tau=tau,
+            gamma=gamma,
+            train_freq=train_freq,
+            gradient_steps=gradient_steps,
+            action_noise=action_noise,
+            replay_buffer_class=replay_buffer_class,
+            replay_buffer_kwargs=replay_buffer_kwargs,
+            context_length=context_length,
+            max_grad_norm=max_grad_norm,
+            policy_kwargs=policy_kwargs,
+            stats_window_size=stats_window_size,
+            tensorboard_log=tensorboard_log,
+            verbose=verbose,
+            device=device,
+            seed=seed,
+            _init_setup_model=_init_setup_model,
+            td_lambda=td_lambda,
+        )
 
     def _setup_model(self) -> None:
         super()._setup_model()
@@ -139,51 +138,36 @@ class RecurrentTD3(RecurrentOffPolicyAlgorithm):
         self._online_params = list(nn.ModuleList([self.actor, self.critic]).parameters())
         self._target_params = list(nn.ModuleList([self.actor_target, self.critic_target]).parameters())
 
-    def train(self, gradient_steps: int, batch_size: int = 64) -> None:
-        self.policy.set_training_mode(True)
-        self._update_learning_rate([self.actor.optimizer, self.critic.optimizer])
-        logs: dict[str, list[float]] = {
-            k: [] for k in ("critic_loss", "q_values", "critic_rnn_grad_norm", "actor_loss", "actor_rnn_grad_norm")
-        }
+    def _update(self, batch: SequenceBatch, logs: dict[str, list[float]]) -> None:
+        obs, prev_actions, mask = batch.observations, batch.prev_actions, batch.mask  # o_0..o_T, a_{-1}..a_{T-1}
+        obs_t, prev_actions_t = obs[:, :-1], prev_actions[:, :-1]  # the T steps that have a transition
+        # y_t = r_t + gamma * (1 - terminated_t) * min_i Q'_i(h'_{t+1}, a'_{t+1})  (lambda-return if td_lambda > 0)
+        with th.no_grad():
+            target_q = self._critic_targets(batch, self._next_q(obs, prev_actions))
 
-        for _ in range(gradient_steps):
-            self._n_updates += 1
-            batch = self._sample_batch(batch_size)
-            obs, prev_actions, mask = batch.observations, batch.prev_actions, batch.mask  # o_0..o_T, a_{-1}..a_{T-1}
-            obs_t, prev_actions_t = obs[:, :-1], prev_actions[:, :-1]  # the T steps that have a transition
+        critic_memory = self.critic.memory(obs_t, prev_actions_t)
+        q_values = self.critic.q_values(critic_memory, obs_t, batch.actions)
+        self._gradient_step("critic", self.critic, critic_loss(q_values, target_q, mask), logs)
+        logs["q_values"].append(masked_mean(q_values[0].detach(), mask).item())
 
-            with th.no_grad():
-                # a'_{t+1} = clip(mu'(h'_{t+1}) + clip(eps, -c, c), -1, 1),  eps ~ N(0, sigma^2)
-                next_actions = self.actor_target.act(self.actor_target.memory(obs, prev_actions)[:, 1:], obs[:, 1:])
-                noise = (th.randn_like(next_actions) * self.target_policy_noise).clamp(
-                    -self.target_noise_clip, self.target_noise_clip
-                )
-                next_actions = (next_actions + noise).clamp(-1.0, 1.0)
-                # y_t = r_t + gamma * (1 - terminated_t) * min_i Q'_i(h'_{t+1}, a'_{t+1})  (lambda-return if td_lambda > 0)
-                target_memory = self.critic_target.memory(obs, prev_actions)[:, 1:]
-                next_q = th.stack(self.critic_target.q_values(target_memory, obs[:, 1:], next_actions)).min(dim=0).values
-                target_q = self._critic_targets(batch, next_q)
+        if self._n_updates % self.policy_delay == 0:
+            # the critic's RNN outputs are reused: the actor loss does not train the critic's encoder
+            with frozen(self.critic.head_parameters()):
+                q_pi = self.critic.q1(critic_memory.detach(), obs_t, self.actor(obs_t, prev_actions_t))
+                self._gradient_step("actor", self.actor, actor_loss(q_pi, mask), logs)
+            polyak_update(self._online_params, self._target_params, self.tau)
 
-            # critic: sum_i masked_mean((Q_i(h_t, a_t) - y_t)^2)
-            critic_memory = self.critic.memory(obs_t, prev_actions_t)
-            q_values = self.critic.q_values(critic_memory, obs_t, batch.actions)
-            critic_loss = sum(masked_mean((q - target_q) ** 2, mask) for q in q_values)
-            logs["critic_rnn_grad_norm"].append(self._gradient_step(self.critic, critic_loss))
-            logs["critic_loss"].append(critic_loss.item())
-            logs["q_values"].append(masked_mean(q_values[0].detach(), mask).item())
+    def _next_q(self, obs: th.Tensor, prev_actions: th.Tensor) -> th.Tensor:
+        """``min_i Q'_i(h'_{t+1}, a'_{t+1})`` of the smoothed target action, for ``t = 0 .. T-1``.
 
-            if self._n_updates % self.policy_delay == 0:
-                # actor: -masked_mean(Q_1(h_t, mu(h_t))). The critic's RNN outputs are reused: the
-                # actor loss does not train the critic, so its encoder is not run again.
-                with frozen(self.critic.head_parameters()):
-                    actor_loss = -masked_mean(
-                        self.critic.q1(critic_memory.detach(), obs_t, self.actor(obs_t, prev_actions_t)), mask
-                    )
-                    logs["actor_rnn_grad_norm"].append(self._gradient_step(self.actor, actor_loss))
-                logs["actor_loss"].append(actor_loss.item())
-                polyak_update(self._online_params, self._target_params, self.tau)
-
-        self._record_train_logs(logs)
+        ``a'_{t+1} = clip(mu'(h'_{t+1}) + clip(eps, -c, c), -1, 1)``, ``eps ~ N(0, s^2)``, with ``s`` the
+        ``target_policy_noise`` and ``c`` the ``target_noise_clip``.
+        """
+        next_actions = self.actor_target.act(self.actor_target.memory(obs, prev_actions)[:, 1:], obs[:, 1:])
+        noise = (th.randn_like(next_actions) * self.target_policy_noise).clamp(-self.target_noise_clip, self.target_noise_clip)
+        next_actions = (next_actions + noise).clamp(-1.0, 1.0)
+        target_memory = self.critic_target.memory(obs, prev_actions)[:, 1:]
+        return th.stack(self.critic_target.q_values(target_memory, obs[:, 1:], next_actions)).min(dim=0).values
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
         return ["policy", "actor.optimizer", "critic.optimizer"], []

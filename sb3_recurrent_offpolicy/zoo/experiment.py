@@ -17,7 +17,7 @@ import inspect
 from collections.abc import Callable, Mapping
 from typing import Any
 
-from sb3_recurrent_offpolicy.common.off_policy_algorithm import env_history_columns
+from sb3_recurrent_offpolicy.common.history import env_history_columns
 from sb3_recurrent_offpolicy.zoo import samplers
 from sb3_recurrent_offpolicy.zoo.registration import available_algorithms, hyperparams_file
 from sb3_recurrent_offpolicy.zoo.samplers import SEARCH_SPACE_KEY
