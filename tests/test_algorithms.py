@@ -1,10 +1,12 @@
-"""RecurrentTD3 / RecurrentSAC: learning loop, acting state, save/load, SB3 tooling, bad input."""
+"""RecurrentTD3 / RecurrentSAC / RecurrentSACD: learning loop, acting state, save/load, SB3 tooling, bad input."""
 
 from __future__ import annotations
 
 import os
 import subprocess
 import sys
+import warnings
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -13,6 +15,7 @@ import torch as th
 from stable_baselines3.common.callbacks import EvalCallback
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.evaluation import evaluate_policy
+from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
 from toy_envs import CueEnv, cue_env, tiny
 
@@ -202,8 +205,10 @@ def test_evaluate_policy_and_eval_callback():
     callback = EvalCallback(eval_env, eval_freq=20, n_eval_episodes=2, log_path=".", warn=False, verbose=0)
     model.learn(60, callback=callback)
     assert len(callback.evaluations_results) == 3
-    mean, _ = evaluate_policy(model, model.wrap_history(CueEnv()), n_eval_episodes=2)
-    assert 0 <= mean <= 12
+    with warnings.catch_warnings(record=True) as caught:  # the README's line: a Monitor inside, no warning
+        warnings.simplefilter("always")
+        mean, _ = evaluate_policy(model, model.wrap_history(Monitor(CueEnv())), n_eval_episodes=2)
+    assert 0 <= mean <= 12 and not [w for w in caught if "Monitor" in str(w.message)]
     # an eval env without the previous-reward column fails before training, naming the fix
     with pytest.raises(ValueError, match="wrap_history"):
         model.learn(10, callback=EvalCallback(CueEnv(), eval_freq=5, warn=False))
@@ -301,6 +306,47 @@ def test_import_is_light():
     code = f"import sys, sb3_recurrent_offpolicy; print(any(m in sys.modules for m in {heavy}))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "False"
+
+
+def _imports(path: Path, root: Path) -> set[str]:
+    """The modules of the repository that ``path`` imports anywhere (function-level imports included)."""
+    import ast
+
+    def is_module(name: str) -> bool:
+        return root.joinpath(*name.split(".")).with_suffix(".py").is_file()
+
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        names = []
+        if isinstance(node, ast.Import):
+            names = [alias.name for alias in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            # "from package import module" imports the module, "from module import name" the module itself
+            names = [f"{node.module}.{a.name}" for a in node.names if is_module(f"{node.module}.{a.name}")] or [node.module]
+        found |= {n for n in names if n.split(".")[0] in ("sb3_recurrent_offpolicy", "zoo_envs")}
+    return found
+
+
+def test_no_import_cycles_between_modules():
+    root = Path(__file__).resolve().parents[1]
+    modules = {}
+    for package in ("sb3_recurrent_offpolicy", "zoo_envs"):
+        for path in (root / package).rglob("*.py"):
+            name = ".".join(path.relative_to(root).with_suffix("").parts).removesuffix(".__init__")
+            modules[name] = _imports(path, root)
+
+    def cycle_from(start: str, module: str, seen: tuple[str, ...]) -> tuple[str, ...] | None:
+        for target in sorted(modules.get(module, ())):
+            if target == start:
+                return (*seen, target)
+            if target not in seen:
+                found = cycle_from(start, target, (*seen, target))
+                if found:
+                    return found
+        return None
+
+    cycles = [cycle for start in sorted(modules) if (cycle := cycle_from(start, start, (start,)))]
+    assert not cycles, f"import cycles: {cycles[:3]}"
 
 
 def test_env_may_carry_more_history_columns_than_the_model_reads(tmp_path):

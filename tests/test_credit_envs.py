@@ -374,4 +374,4 @@ def test_evaluate_reports_the_credit_figures() -> None:
     assert "success_rate" in text and "paper: 0.996" in text
     result = evaluate.evaluate(Scripted(key_policy(take_key=False)), "KeyToDoor-v0", n_tasks=2)
     assert result["success_rate"] == 0.0
-    assert evaluate.ALGOS["rsacd"] == "sb3_recurrent_offpolicy:RecurrentSACD"  # the discrete algorithm
+    assert evaluate.algorithm_class("rsacd").__name__ == "RecurrentSACD"  # the discrete algorithm

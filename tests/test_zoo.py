@@ -9,6 +9,7 @@ reinstall, since site-packages holds a copy of it.
 from __future__ import annotations
 
 import argparse
+import importlib.metadata
 import importlib.util
 import json
 import os
@@ -29,6 +30,7 @@ from rl_zoo3.callbacks import TrialEvalCallback
 import sb3_recurrent_offpolicy.zoo  # noqa: F401  (explicit registration: this process may run without the hook)
 import zoo_envs
 from sb3_recurrent_offpolicy.zoo import available_algorithms, hyperparams_file, startup
+from sb3_recurrent_offpolicy.zoo import experiment as experiment_patches
 from sb3_recurrent_offpolicy.zoo.samplers import (
     FACTORS,
     SearchSpace,
@@ -281,13 +283,23 @@ def test_optimize_with_two_concurrent_workers_and_a_file_storage(tmp_path):
     )
     assert all(t.state == optuna.trial.TrialState.COMPLETE and set(t.params) == set(FACTORS) for t in study.trials)
 
-    # --trial-id 0 (rl-zoo3 itself skips trial 0) reads trial 0 back through the converter
+    # --trial-id 0 (rl-zoo3 itself skips trial 0) reads trial 0 back through the converter, with the study's
+    # --hyperparams (the workers pass learning_starts:200; the YAML entry says 1000)
     manager = experiment(
         "rtd3", "PendulumV-v0", tmp_path, storage=str(tmp_path / "study.log"), study_name="distributed-demo", trial_id=0
     )
     hyperparams, _ = manager.read_hyperparameters()
     expected = convert_recurrent_params(study.trials[0].params)
     assert {k: hyperparams[k] for k in expected} == expected
+    assert _entries("rtd3")["PendulumV-v0"]["learning_starts"] == 1000 and hyperparams["learning_starts"] == 200
+    assert hyperparams["search_space"]["net_arch"] == ["small"]  # the study's narrowed space, popped before the model
+    model, _ = manager.setup_experiment()
+    assert model.learning_starts == 200 and model.context_length == expected["context_length"]
+    model.env.close()
+    # this run's own --hyperparams still win
+    again = experiment("rtd3", "PendulumV-v0", tmp_path, storage=str(tmp_path / "study.log"), study_name="distributed-demo",
+                       trial_id=0, hyperparams={"learning_starts": 300})  # fmt: skip
+    assert again.read_hyperparameters()[0]["learning_starts"] == 300
 
 
 @pytest.mark.skipif(
@@ -304,7 +316,55 @@ def test_distributed_tuning_on_a_local_postgresql_server(tmp_path):
     assert not data.parent.exists(), "the server's data folder is removed"
 
 
+# ---------------------------------------------------------------------------------------------- rl-zoo3 versions
+def test_the_installed_rl_zoo3_has_every_name_the_patches_use(tmp_path):
+    from packaging.requirements import Requirement
+    from rl_zoo3.exp_manager import ExperimentManager
+
+    missing = experiment_patches.missing_names(ExperimentManager)
+    assert not missing, (
+        f"rl-zoo3 {importlib.metadata.version('rl_zoo3')} lacks {missing}: update zoo/experiment.py and the pin"
+    )
+    manager = experiment("rtd3", "PendulumV-v0", tmp_path)  # the patched __init__ checks the attributes it reads
+    assert all(hasattr(manager, name) for name in experiment_patches.READ_ATTRIBUTES)
+    pin = next(Requirement(r) for r in _pyproject()["project"]["optional-dependencies"]["zoo"] if r.startswith("rl-zoo3"))
+    assert str(pin.specifier) == str(Requirement(f"rl-zoo3{experiment_patches.SUPPORTED_RL_ZOO3}").specifier)
+    assert pin.specifier.contains(importlib.metadata.version("rl_zoo3")), "the installed rl-zoo3 is outside the pin"
+
+
+def test_patch_names_the_rl_zoo3_version_and_what_is_missing():
+    class OldManager:  # an rl-zoo3 without _preprocess_action_noise, with an objective that takes no trial
+        def __init__(self, args, algo, env_id, log_folder, config=None, trial_id=None): ...
+        def _preprocess_hyperparams(self, hyperparams): ...
+        def objective(self, study): ...
+        def load_trial(self, storage, study_name, trial_id=None, convert=True): ...
+
+    version = importlib.metadata.version("rl_zoo3")
+    with pytest.raises(experiment_patches.UnsupportedRlZoo3Error, match=(
+        rf"rl-zoo3 >=2.9,<2.10, but the installed rl-zoo3 {re.escape(version)} has no "
+        r"ExperimentManager._preprocess_action_noise, argument 'trial' of ExperimentManager.objective"
+    )):  # fmt: skip
+        experiment_patches.patch(OldManager)
+    assert "objective" in OldManager.__dict__ and not hasattr(OldManager, "_sb3_recurrent_offpolicy_patched")
+
+    class NoCustomHyperparams(OldManager):  # every method, but __init__ sets none of the attributes read
+        def _preprocess_action_noise(self, hyperparams, saved_hyperparams, env): ...
+        def objective(self, trial): ...
+
+    experiment_patches.patch(NoCustomHyperparams)
+    manager = NoCustomHyperparams.__new__(NoCustomHyperparams)
+    manager.algo = "rtd3"
+    with pytest.raises(experiment_patches.UnsupportedRlZoo3Error, match="has no ExperimentManager attribute 'config'"):
+        manager.__init__(None, "rtd3", "PendulumV-v0", ".")
+
+
 # ---------------------------------------------------------------------------------------------- YAML files
+def _pyproject() -> dict:
+    import tomllib
+
+    return tomllib.loads((ROOT / "pyproject.toml").read_text())
+
+
 def _entries(algo: str) -> dict:
     return yaml.safe_load(hyperparams_file(algo).read_text())
 

@@ -467,9 +467,12 @@ def test_evaluate_cli_final_performance_from_an_eval_log(tmp_path: Path, capsys:
 def test_evaluate_rejects_unknown_ids_and_algos() -> None:
     with pytest.raises(ValueError):
         evaluate.evaluate(FakeRecurrent(), "Pendulum-v1")
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="unknown algo 'ppo2'.*rsacd"):
         evaluate.load_model("ppo2", "x.zip")
-    assert evaluate.ALGOS["rtd3"] == "sb3_recurrent_offpolicy:RecurrentTD3"
+    from sb3_recurrent_offpolicy import ALGORITHMS  # the package's one registry of algorithm names
+
+    assert all(evaluate.algorithm_class(name) is cls for name, cls in ALGORITHMS.items())
+    assert evaluate.algorithm_class("td3").__name__ == "TD3"
 
 
 # -- docs --------------------------------------------------------------------------------------------

@@ -34,23 +34,28 @@ import numpy as np
 import zoo_envs
 from zoo_envs import metrics
 
-#: --algo name -> "module:Class" (imported only when a model is loaded)
-ALGOS: dict[str, str] = {
-    "rtd3": "sb3_recurrent_offpolicy:RecurrentTD3",
-    "rsac": "sb3_recurrent_offpolicy:RecurrentSAC",
-    "rsacd": "sb3_recurrent_offpolicy:RecurrentSACD",
-    "td3": "stable_baselines3:TD3",
-    "sac": "stable_baselines3:SAC",
-}
+#: --algo names of SB3's own algorithms, as "module:Class" (this package's names are sb3_recurrent_offpolicy.ALGORITHMS)
+SB3_ALGOS: dict[str, str] = {"td3": "stable_baselines3:TD3", "sac": "stable_baselines3:SAC"}
+
+
+def algorithm_class(algo: str) -> type:
+    """The class of ``--algo``: a name of ``sb3_recurrent_offpolicy.ALGORITHMS`` or :data:`SB3_ALGOS`, or ``module:Class``.
+
+    Imported only when a model is loaded, so that ``--curve`` needs neither torch nor Stable-Baselines3.
+    """
+    if ":" not in algo and algo not in SB3_ALGOS:
+        from sb3_recurrent_offpolicy import ALGORITHMS
+
+        if algo not in ALGORITHMS:
+            raise ValueError(f"unknown algo {algo!r}: use one of {sorted([*ALGORITHMS, *SB3_ALGOS])} or 'module:Class'")
+        return ALGORITHMS[algo]
+    module, name = SB3_ALGOS.get(algo, algo).split(":", 1)
+    return getattr(importlib.import_module(module), name)
 
 
 def load_model(algo: str, path: str) -> Any:
-    """``Cls.load(path)`` for a name of :data:`ALGOS` or an explicit ``module:Class``."""
-    target = ALGOS.get(algo, algo)
-    if ":" not in target:
-        raise ValueError(f"unknown algo {algo!r}: use one of {sorted(ALGOS)} or 'module:Class'")
-    module, name = target.split(":", 1)
-    return getattr(importlib.import_module(module), name).load(path)
+    """``Cls.load(path)`` for the class of :func:`algorithm_class`."""
+    return algorithm_class(algo).load(path)
 
 
 def prepare_env(model: Any, env: gym.Env) -> gym.Env:
@@ -157,7 +162,7 @@ def format_report(result: dict[str, Any], r_min: float | None = None, r_max: flo
 def main(argv: Sequence[str] | None = None) -> dict[str, Any]:
     """Command-line entry point."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--algo", default=None, help=f"one of {sorted(ALGOS)} or module:Class")
+    parser.add_argument("--algo", default=None, help="a name of sb3_recurrent_offpolicy.ALGORITHMS, td3, sac or module:Class")
     parser.add_argument("--model", default=None, help="path of the saved model (.zip)")
     parser.add_argument("--env", default=None, help="zoo_envs id the model was trained on")
     parser.add_argument("--n-tasks", type=int, default=100, help="episodes (tasks) per setting")

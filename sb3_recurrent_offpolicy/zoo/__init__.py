@@ -1,4 +1,4 @@
-"""rl-zoo3 integration: ``rtd3``, ``rsac`` (and ``rsacd`` once it exists), their YAML files and optuna samplers.
+"""rl-zoo3 integration: ``rtd3``, ``rsac`` and ``rsacd``, their YAML files and optuna samplers.
 
 Installed with pip, the package's start-up hook (:mod:`sb3_recurrent_offpolicy.zoo.startup`)
 registers everything when gymnasium or rl-zoo3 is imported, so ``python -m rl_zoo3.train --algo
@@ -6,7 +6,7 @@ rtd3 --env HopperV-v0`` works as typed. Importing this module registers everythi
 with or without the hook (e.g. with ``SB3_RECURRENT_OFFPOLICY_NO_HOOK=1``)::
 
     import sb3_recurrent_offpolicy.zoo  # noqa: F401
-    from rl_zoo3 import ALGOS           # now has "rtd3", "rsac"
+    from rl_zoo3 import ALGOS           # now has "rtd3", "rsac", "rsacd"
 
 ``python -m sb3_recurrent_offpolicy.zoo train --algo rtd3 --env HopperV-v0`` runs an rl-zoo3
 script after that explicit registration. See ``docs/rl_zoo.md``.

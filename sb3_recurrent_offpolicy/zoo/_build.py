@@ -37,7 +37,7 @@ def hook_files() -> dict[str, str]:
     return {
         f"{HOOK_MODULE}.py": (HERE / "startup.py").read_text(encoding="utf-8"),
         f"{HOOK_NAME}.pth": (
-            "# sb3-recurrent-offpolicy: registers rtd3/rsac with rl-zoo3 and the zoo_envs ids with gymnasium when they\n"
+            "# sb3-recurrent-offpolicy: registers rtd3/rsac/rsacd with rl-zoo3 and the zoo_envs ids with gymnasium when they\n"
             "# are imported (see sb3_recurrent_offpolicy/zoo/startup.py); SB3_RECURRENT_OFFPOLICY_NO_HOOK=1 disables it\n"
             f"import {HOOK_MODULE}; {HOOK_MODULE}.install()\n"
         ),

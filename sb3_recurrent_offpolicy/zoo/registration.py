@@ -1,48 +1,21 @@
-"""What the start-up hook adds to rl-zoo3: algorithms, samplers, and the experiment manager's defaults.
+"""What the start-up hook adds to rl-zoo3: the algorithms and the samplers; where the YAML files are.
 
-Every function here is idempotent: the hook may run more than once (explicit registration after
-the automatic hook, a reload of an rl-zoo3 module).
+The experiment manager's changes are in :mod:`sb3_recurrent_offpolicy.zoo.experiment`. Every
+function here is idempotent: the hook may run more than once (explicit registration after the
+automatic hook, a reload of an rl-zoo3 module).
 """
 
 from __future__ import annotations
 
-import functools
-import importlib
-import warnings
 from pathlib import Path
 from types import ModuleType
 
-#: rl-zoo3 algorithm name -> (module, class). ``rsacd`` is registered only once its module exists.
-ALGORITHMS: dict[str, tuple[str, str]] = {
-    "rtd3": ("sb3_recurrent_offpolicy.rtd3", "RecurrentTD3"),
-    "rsac": ("sb3_recurrent_offpolicy.rsac", "RecurrentSAC"),
-    "rsacd": ("sb3_recurrent_offpolicy.rsacd", "RecurrentSACD"),
-}
-#: algorithms skipped silently while their module does not exist yet
-OPTIONAL = frozenset({"rsacd"})
 
-
-@functools.cache
 def available_algorithms() -> dict[str, type]:
-    """The algorithm classes this package provides, by rl-zoo3 name.
+    """The algorithm classes this package provides, by rl-zoo3 name (:data:`sb3_recurrent_offpolicy.ALGORITHMS`)."""
+    from sb3_recurrent_offpolicy import ALGORITHMS
 
-    An optional algorithm whose module does not exist is skipped silently; one whose module fails
-    to import is skipped with a warning, so that it never takes the others down with it.
-    """
-    found = {}
-    for name, (module_name, class_name) in ALGORITHMS.items():
-        try:
-            found[name] = getattr(importlib.import_module(module_name), class_name)
-        except (ImportError, AttributeError) as error:
-            if name not in OPTIONAL:
-                raise
-            if not (isinstance(error, ModuleNotFoundError) and error.name == module_name):
-                warnings.warn(
-                    f"rl-zoo3 algorithm {name!r} not registered: {module_name}.{class_name}: {error!r}",
-                    RuntimeWarning,
-                    stacklevel=2,
-                )
-    return found
+    return dict(ALGORITHMS)
 
 
 def hyperparams_dir() -> Path:
@@ -72,10 +45,3 @@ def add_samplers(hyperparams_opt: ModuleType) -> None:
     for name in available_algorithms():
         hyperparams_opt.HYPERPARAMS_SAMPLER[name] = samplers.sample_recurrent_params
         hyperparams_opt.HYPERPARAMS_CONVERTER[name] = samplers.convert_recurrent_params
-
-
-def patch_experiment_manager(exp_manager: ModuleType) -> None:
-    """Make rl-zoo3's ExperimentManager read this package's YAML files and feed the samplers."""
-    from sb3_recurrent_offpolicy.zoo import experiment
-
-    experiment.patch(exp_manager.ExperimentManager)

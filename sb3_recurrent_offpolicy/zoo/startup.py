@@ -44,7 +44,7 @@ HOOKS: dict[str, str] = {
     "gymnasium": "zoo_envs",
     "rl_zoo3.utils": "sb3_recurrent_offpolicy.zoo.registration:add_algorithms",
     "rl_zoo3.hyperparams_opt": "sb3_recurrent_offpolicy.zoo.registration:add_samplers",
-    "rl_zoo3.exp_manager": "sb3_recurrent_offpolicy.zoo.registration:patch_experiment_manager",
+    "rl_zoo3.exp_manager": "sb3_recurrent_offpolicy.zoo.experiment:patch_experiment_manager",
 }
 
 #: attribute that marks the finder, whichever copy of this module created it
