@@ -7,7 +7,7 @@
 #   15k-step oracle); PendulumP-v0 shares the entry and was run with -n 10000 (3 seeds, see docs/benchmarks.md).
 #   PendulumOracle-v0 shares it too, not run with it here.
 # - Every other entry carries the paper's settings UNVERIFIED here (days of CPU per run): the paper's best
-#   single variant for the benchmark (notation rl-encoder-context-inputs, REFERENCE.md section 4), its env
+#   single variant for the benchmark (the paper's notation rl-encoder-context-inputs, Ni et al. ICML 2022), its env
 #   step budget, and its training ratio of gradient steps to env steps (Ni et al. 2022, table of
 #   hyperparameters; per-env values from the reference configs where the table gives one example):
 #     standard POMDP -P/-V  td3-gru-64-oa     1.5M steps  ratio 1     batch 64  MLP [256, 256]

@@ -15,7 +15,8 @@ from gymnasium.envs.classic_control.pendulum import PendulumEnv, angle_normalize
 
 from zoo_envs.wrappers import KeepIndices, UnitMap, kept_entries, unit_actions
 
-#: robot -> {"P": kept indices, "V": kept indices} of the full observation (REFERENCE.md, section 3).
+#: robot -> {"P": kept indices, "V": kept indices} of the full observation: the -P / -V split of Ni et al. (ICML 2022),
+#: listed in docs/environments.md.
 #: PyBullet layout: [z - z0, sin, cos (angle to target), 0.3 vx, 0.3 vy, 0.3 vz, roll, pitch],
 #: then (position, speed) per joint, then foot contacts; tests check it against the simulator.
 OCCLUSION: dict[str, dict[str, tuple[int, ...]]] = {

@@ -16,7 +16,7 @@ PolicyState = tuple[np.ndarray, ...]
 class SequenceBatch(NamedTuple):
     """A batch of training windows of ``T`` transitions (``T + 1`` observations).
 
-    Alignment (REFERENCE section 1): the RNN input at window position ``j`` is
+    Alignment (the paper's, Ni et al. 2022; built by ``SequenceReplayBuffer._get_windows``): the RNN input at position ``j`` is
     ``(o_j, a_{j-1}, r_{j-1}, d_{j-1})``; ``prev_actions[:, j]`` is ``a_{j-1}``, zero at an episode's
     first step, and ``prev_actions[:, 1:]`` equals ``actions``. The previous reward and done bit,
     when the history inputs use them, are the trailing columns of ``observations``.
