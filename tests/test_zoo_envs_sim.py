@@ -389,3 +389,19 @@ def test_evaluate_meta_model_on_the_eval_tasks(td3_models: dict[str, str]) -> No
     result = evaluate.evaluate(model, "SemiCircle-v0", seed=1)
     assert result["n_episodes"] == 20 and all(0 <= r <= 120 for r in result["returns"])
     assert evaluate.evaluate(model, "SemiCircle-v0", seed=1)["returns"] == result["returns"]  # deterministic
+
+
+def test_making_the_simulator_envs_prints_no_simulator_noise(tmp_path: Path) -> None:
+    import subprocess
+    import sys
+
+    code = (
+        "import gymnasium as gym, zoo_envs\n"
+        "for env_id in ('HopperV-v0', 'CheetahVel-v0', 'CheetahDir-v0'):\n"
+        "    env = gym.make(env_id); env.reset(seed=0); env.close()\n"
+        "import mujoco; print('restored', mujoco.get_mju_user_warning() is None)\n"
+    )
+    result = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, check=True)
+    assert "argv[0]" not in result.stdout, "pybullet's connect prints argv[0]= lines on file descriptor 1"
+    assert "settotalmass" not in result.stderr, "MuJoCo's deprecation warning on gymnasium's half_cheetah.xml"
+    assert result.stdout.strip().endswith("restored True"), "MuJoCo's warning handler is put back"

@@ -13,6 +13,12 @@ Parameter mapping (SunBlaze on Roboschool -> PyBullet):
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
+import os
+import sys
+import threading
+from collections.abc import Iterator
 from typing import Any
 
 import gymnasium as gym
@@ -45,8 +51,39 @@ def make_bullet(robot: str, render_mode: str | None = None) -> gym.Env:
     """
     module = require("pybullet_envs_gymnasium.gym_locomotion_envs")
     env = getattr(module, BULLET_CLASSES[robot])(render_mode=render_mode)
-    env.reset()
+    with _c_stdout_silenced():  # the first reset connects to the physics server, which prints "argv[0]=" lines
+        env.reset()
     return env
+
+
+@contextlib.contextmanager
+def _c_stdout_silenced() -> Iterator[None]:
+    """Send what C code prints to the process's standard output (file descriptor 1) to /dev/null meanwhile.
+
+    Done only where it is safe: in the main thread (no other Python thread is expected to print in
+    that moment), with a real file descriptor 1 and the C library's ``fflush`` at hand (so that
+    buffered C output is flushed while the descriptor still points at /dev/null); elsewhere the
+    output is left as it is.
+    """
+    try:
+        fd = sys.__stdout__.fileno() if sys.__stdout__ is not None else -1
+        libc = ctypes.CDLL(None)
+    except (OSError, ValueError, AttributeError):
+        fd = -1
+    if fd != 1 or threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    sys.__stdout__.flush()
+    saved = os.dup(1)
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 1)
+        yield
+    finally:
+        libc.fflush(None)
+        os.dup2(saved, 1)
+        os.close(saved)
+        os.close(devnull)
 
 
 class BulletDynamics(HasTask, gym.Wrapper):

@@ -14,6 +14,9 @@ Each task is 2 episodes of 200 steps.
 
 from __future__ import annotations
 
+import contextlib
+import sys
+from collections.abc import Iterator
 from typing import Any
 
 import gymnasium as gym
@@ -24,6 +27,8 @@ from zoo_envs.tasks import Draw, HasTask, TaskSource, keep_task, strip_task_opti
 from zoo_envs.wrappers import MultiEpisodeTask
 
 HORIZON, EPISODES_PER_TASK = 200, 2
+#: the one MuJoCo warning silenced: gymnasium's own half_cheetah.xml sets the compiler attribute that MuJoCo deprecates
+SETTOTALMASS_WARNING = "compiler attribute 'settotalmass' is deprecated"
 
 
 class VelocityTrial(HasTask, MultiEpisodeTask):
@@ -113,6 +118,37 @@ def _circle_directions(rng: np.random.Generator, n: int) -> np.ndarray:
     return _unit_vectors(rng.uniform(0.0, 2.0 * np.pi, size=n))
 
 
+@contextlib.contextmanager
+def _settotalmass_warning_silenced(mujoco: Any) -> Iterator[None]:
+    """Drop MuJoCo's :data:`SETTOTALMASS_WARNING` meanwhile; every other MuJoCo warning is printed as usual."""
+    get, set_ = getattr(mujoco, "get_mju_user_warning", None), getattr(mujoco, "set_mju_user_warning", None)
+    if get is None or set_ is None:
+        yield
+        return
+    previous = get()
+
+    def warning(message: str) -> None:
+        if SETTOTALMASS_WARNING in message:
+            return
+        if previous is not None:
+            previous(message)
+        else:  # as MuJoCo's own handler
+            print(f"WARNING: {message}\n", file=sys.stderr, flush=True)
+
+    set_(warning)
+    try:
+        yield
+    finally:
+        set_(previous)
+
+
+def _half_cheetah(render_mode: str | None) -> gym.Env:
+    """Gymnasium's HalfCheetah v5 with the paper's control cost weight (and without MuJoCo's warning on its model)."""
+    cls = _v5_class("HalfCheetah")
+    with _settotalmass_warning_silenced(require("mujoco")):
+        return cls(ctrl_cost_weight=0.05, render_mode=render_mode)
+
+
 def _v5_class(robot: str) -> type[gym.Env]:
     """Import gymnasium's MuJoCo v5 class lazily (clear error when mujoco is missing)."""
     require("mujoco")
@@ -132,11 +168,11 @@ def make_meta_mujoco(
     unit_box = (-np.ones(2), np.ones(2))
     trial = {"oracle": oracle, "horizon": HORIZON, "k": EPISODES_PER_TASK}
     if name == "CheetahVel":
-        robot = _v5_class("HalfCheetah")(ctrl_cost_weight=0.05, render_mode=render_mode)
+        robot = _half_cheetah(render_mode)
         tasks = TaskSource(_speeds, 100, 20, split, task_seed)
         return VelocityTrial(robot, tasks, "speed", (np.zeros(1), np.full(1, 3.0)), **trial)
     if name == "CheetahDir":
-        robot = _v5_class("HalfCheetah")(ctrl_cost_weight=0.05, render_mode=render_mode)
+        robot = _half_cheetah(render_mode)
         return VelocityTrial(robot, TaskSource(_signs), "direction", (-np.ones(1), np.ones(1)), **trial)
     if name == "AntDir":
         robot = _v5_class("Ant")(render_mode=render_mode)
