@@ -440,6 +440,34 @@ def test_conf_file_still_overrides_and_other_algorithms_are_untouched(tmp_path):
     assert "rl_zoo3" in experiment("td3", "Pendulum-v1", tmp_path).config
 
 
+# ---------------------------------------------------------------------------------------------- documented studies
+def _documented_search_spaces(doc: str) -> list[dict]:
+    """The ``search_space:"dict(...)"`` of every command in ``docs/<doc>``, joined across its continued lines."""
+    from sb3_recurrent_offpolicy.zoo.experiment import _parse_search_space
+
+    text = (ROOT / "docs" / doc).read_text().replace("\\\n", " ")
+    found = re.findall(r'search_space:"(dict\(.*?\))"', text)
+    return [dict(_parse_search_space(space)) for space in found if space != "dict(...)"]  # the prose names it so
+
+
+def test_the_first_documented_studies_are_small():
+    for doc in ("rl_zoo.md", "tuning.md"):
+        text = (ROOT / "docs" / doc).read_text().replace("\\\n", " ")
+        first = next(line for line in text.splitlines() if "-optimize" in line and "rl_zoo3.train" in line)
+        assert re.search(r"-n (\d+)", first) and int(re.search(r"-n (\d+)", first).group(1)) <= 3000, first
+        space = SearchSpace(horizon=200, overrides=_documented_search_spaces(doc)[0])
+        assert max(space.choices("rnn_hidden_size")) <= 32 and max(space.choices("batch_size")) <= 16, doc
+        assert max(space.choices("train_ratio")) <= 0.5 and -1 not in space.choices("context_length"), doc
+
+
+def test_the_documented_context_length_search_fixes_every_other_factor():
+    (space,) = [s for s in _documented_search_spaces("tuning.md") if "rnn_type" in s]
+    assert set(space) == set(FACTORS), f"free factors: {sorted(set(FACTORS) - set(space))}"
+    fixed = {factor: choices for factor, choices in space.items() if factor != "context_length"}
+    assert all(len(set(choices)) == 1 for choices in fixed.values()), fixed
+    assert len(space["context_length"]) > 1
+
+
 # ---------------------------------------------------------------------------------------------- samplers
 def test_search_space_follows_the_env_wrapper_and_horizon():
     assert SearchSpace().choices("history_inputs") == ["o", "oa"]
