@@ -1,0 +1,32 @@
+# SB3's TD3 (`--algo td3`) on this package's occlusion ids: the Markovian baseline (on -P/-V, which hide part of
+# the state) and the oracle (on the Oracle ids, which observe all of it). rl-zoo3's td3.yml has no entry for
+# these ids; each entry here is rl-zoo3's own tuned PyBullet setting (rl-zoo3 2.9 hyperparams/td3.yml,
+# `pybullet-defaults`, used for HopperBulletEnv-v0 and the other PyBullet locomotion envs), unchanged.
+# Use: python -m rl_zoo3.train --algo td3 --env HopperOracle-v0 --conf-file hyperparams/baselines/td3.yml
+
+pybullet: &pybullet
+  n_timesteps: !!float 1e6
+  policy: MlpPolicy
+  gamma: 0.98
+  buffer_size: 200000
+  learning_starts: 10000
+  noise_type: normal
+  noise_std: 0.1
+  gradient_steps: 1
+  train_freq: 1
+  batch_size: 256
+  learning_rate: !!float 7e-4
+  policy_kwargs: "dict(net_arch=[400, 300])"
+
+HopperOracle-v0: *pybullet
+HopperP-v0: *pybullet
+HopperV-v0: *pybullet
+WalkerOracle-v0: *pybullet
+WalkerP-v0: *pybullet
+WalkerV-v0: *pybullet
+CheetahOracle-v0: *pybullet
+CheetahP-v0: *pybullet
+CheetahV-v0: *pybullet
+AntOracle-v0: *pybullet
+AntP-v0: *pybullet
+AntV-v0: *pybullet

@@ -1,0 +1,137 @@
+"""``python -m sb3_recurrent_offpolicy.sweep {run,report,export}``: the sweep runner's command line (see docs/sweep.md)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+from sb3_recurrent_offpolicy.sweep.cells import cells_from_spec, grid, parse_params
+
+
+def _run_parser(commands: argparse._SubParsersAction) -> None:
+    run = commands.add_parser(
+        "run",
+        help="train the cells algos x envs x variants x seeds (each as `python -m rl_zoo3.train` does), resumably",
+        description="Train every unfinished cell; rerun the same command to resume after an interruption.",
+    )
+    run.add_argument("--spec", help="sweep file (YAML): algos, envs, seeds, common settings and variants")
+    run.add_argument("--algos", nargs="+", help="rl-zoo3 algorithm names (rtd3 rsac rsacd td3 sac dqn ...)")
+    run.add_argument("--envs", nargs="+", help="env ids")
+    run.add_argument("--seeds", nargs="+", type=int, help="seeds")
+    run.add_argument("-n", "--n-timesteps", type=int, default=-1, help="env steps per cell (default: the YAML entry's)")
+    run.add_argument("--conf-file", help="rl-zoo3 hyperparameter file (default: the algorithm's own)")
+    run.add_argument(
+        "--params",
+        nargs="+",
+        metavar="KEY:VALUE",
+        help="overrides as rl-zoo3's --hyperparams (Python values); policy_kwargs.NAME:VALUE sets one policy kwarg",
+    )
+    run.add_argument("--env-kwargs", nargs="+", metavar="KEY:VALUE", help="env constructor kwargs, as rl-zoo3's --env-kwargs")
+    run.add_argument("--variant", default="", help="a name for this setting (part of the cell folders' names)")
+    run.add_argument("--eval-freq", type=int, default=10_000, help="env steps between evaluations (default 10000)")
+    run.add_argument("--eval-episodes", type=int, default=10, help="deterministic episodes per evaluation (default 10)")
+    run.add_argument(
+        "--checkpoint-freq",
+        type=int,
+        default=0,
+        help="env steps between checkpoints, a multiple of --eval-freq (0: each eval)",
+    )
+    run.add_argument("--out", required=True, help="output directory, one folder per cell (shared by all nodes on a cluster)")
+    run.add_argument("--cpus-per-run", type=float, default=1, help="CPUs per cell, also its torch threads (default 1)")
+    run.add_argument("--gpus-per-run", type=float, default=0, help="GPUs per cell, e.g. 0.125 for 8 cells per GPU (default 0)")
+    run.add_argument("--address", help="join this running Ray cluster (HOST:PORT or auto) instead of starting a local Ray")
+    run.add_argument("--num-cpus", type=int, help="CPUs of the local Ray (default: all of the machine's)")
+    run.add_argument("--max-retries", type=int, default=2, help="retries of a failing cell, each from its last checkpoint")
+    run.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def _report_parser(commands: argparse._SubParsersAction) -> None:
+    report = commands.add_parser(
+        "report", help="write the tables (report.md) and learning curves (PNG) of a sweep's finished cells into its folder"
+    )
+    report.add_argument("out", help="the sweep's output directory")
+    report.add_argument(
+        "--oracle",
+        nargs="+",
+        default=[],
+        metavar="ENV=ORACLE_ENV[:GROUP]",
+        help="normalise ENV's returns against the same-budget cells of ORACLE_ENV (the best group, or GROUP)",
+    )
+    report.add_argument(
+        "--target",
+        nargs="+",
+        default=[],
+        metavar="ENV=VALUE",
+        help="also report the env steps at which each seed's evaluation first reached VALUE on ENV",
+    )
+    report.add_argument("--random-episodes", type=int, default=10, help="episodes of uniform random actions for R_random")
+    export = commands.add_parser(
+        "export", help="copy each cell's small files (cell, status, evaluations) to DEST, which `report DEST` reads"
+    )
+    export.add_argument("out", help="the sweep's output directory")
+    export.add_argument("dest", help="where to copy the summaries (e.g. a folder of the repository)")
+
+
+def _cells(args: argparse.Namespace) -> list:
+    common = dict(
+        n_timesteps=args.n_timesteps,
+        params=parse_params(args.params),
+        env_kwargs=parse_params(args.env_kwargs),
+        conf_file=args.conf_file,
+        eval_freq=args.eval_freq,
+        eval_episodes=args.eval_episodes,
+        checkpoint_freq=args.checkpoint_freq,
+    )
+    if args.spec:
+        import yaml
+
+        with open(args.spec) as file:
+            spec = yaml.safe_load(file) or {}
+        given = {key: getattr(args, key) for key in ("algos", "envs", "seeds") if getattr(args, key)}
+        return cells_from_spec({**spec, **given}, base=common)
+    missing = [f"--{key}" for key in ("algos", "envs", "seeds") if not getattr(args, key)]
+    if missing:
+        raise SystemExit(f"sweep run: give {', '.join(missing)} (or a sweep file with --spec)")
+    variants = {args.variant: {}} if args.variant else None
+    return grid(args.algos, args.envs, args.seeds, variants, **common)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m sb3_recurrent_offpolicy.sweep", description=__doc__)
+    commands = parser.add_subparsers(dest="command", required=True)
+    _run_parser(commands)
+    _report_parser(commands)
+    args = parser.parse_args(argv)
+    if args.command == "run":
+        from sb3_recurrent_offpolicy.sweep.runner import run_sweep
+
+        try:
+            cells = _cells(args)
+        except ValueError as error:
+            raise SystemExit(f"sweep run: {error}") from None
+        try:
+            statuses = run_sweep(
+                cells,
+                args.out,
+                cpus_per_run=args.cpus_per_run,
+                gpus_per_run=args.gpus_per_run,
+                address=args.address,
+                num_cpus=args.num_cpus,
+                max_retries=args.max_retries,
+                show_progress=not args.no_progress,
+            )
+        except KeyboardInterrupt:
+            return 130
+        return 0 if all(status.get("state") == "done" for status in statuses.values()) else 1
+    from sb3_recurrent_offpolicy.sweep.report import export, write_report
+
+    if args.command == "export":
+        print(f"exported {len(export(args.out, args.dest))} cells to {args.dest}")
+        return 0
+    write_report(args.out, oracles=args.oracle, targets=args.target, random_episodes=args.random_episodes)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,225 @@
+"""The cells of a sweep: one rl-zoo3 training each, named, with a folder and an identity.
+
+A cell is everything that decides what ``python -m rl_zoo3.train`` trains: the algorithm, the env
+id, the seed, the budget, the hyperparameter file and overrides, the env kwargs and the evaluation
+protocol. Its folder under the sweep's output directory is named after it; ``cell.json`` in that
+folder records the cell, so that a rerun can tell a cell it may resume from a different setting
+that happens to have the same name.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import json
+import re
+from collections.abc import Iterable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+#: file in a cell's folder that records the cell
+CELL_FILE = "cell.json"
+#: the prefix of a hyperparameter override merged into the entry's ``policy_kwargs`` (``policy_kwargs.rnn_type``)
+POLICY_KWARG_PREFIX = "policy_kwargs."
+_NAME_OK = re.compile(r"^[A-Za-z0-9_.+=-]*$")
+
+
+@dataclasses.dataclass(frozen=True)
+class Cell:
+    """One training of a sweep.
+
+    :param algo: rl-zoo3 algorithm name (``rtd3``, ``rsac``, ``rsacd``, or rl-zoo3's own ``td3``, ``sac``, ``dqn``, ...)
+    :param env: gymnasium env id
+    :param seed: random seed
+    :param variant: label of the setting (``""`` for the YAML entry as it is); part of the folder name
+    :param n_timesteps: env steps to train (``-1``: the YAML entry's ``n_timesteps``)
+    :param params: rl-zoo3 ``--hyperparams`` overrides, ``key -> Python expression`` (``"batch_size": "32"``);
+        a key ``policy_kwargs.NAME`` sets one policy keyword argument, keeping the entry's others
+    :param conf_file: rl-zoo3 ``--conf-file`` (``None``: the algorithm's own YAML)
+    :param env_kwargs: rl-zoo3 ``--env-kwargs``, ``key -> Python expression``
+    :param eval_freq: env steps between evaluations (rl-zoo3's ``--eval-freq``)
+    :param eval_episodes: deterministic episodes per evaluation
+    :param checkpoint_freq: env steps between checkpoints (``0``: at every evaluation)
+    """
+
+    algo: str
+    env: str
+    seed: int
+    variant: str = ""
+    n_timesteps: int = -1
+    params: Mapping[str, str] = dataclasses.field(default_factory=dict)
+    conf_file: str | None = None
+    env_kwargs: Mapping[str, str] = dataclasses.field(default_factory=dict)
+    eval_freq: int = 10_000
+    eval_episodes: int = 10
+    checkpoint_freq: int = 0
+
+    def __post_init__(self) -> None:
+        if not _NAME_OK.match(self.variant):
+            raise ValueError(f"Variant name {self.variant!r} is not usable in a folder name: use letters, digits and _.+=-")
+        if self.eval_freq <= 0:
+            raise ValueError(f"eval_freq={self.eval_freq}: a sweep cell needs evaluations (the report reads them); use > 0")
+        if self.checkpoint_freq < 0 or self.checkpoint_freq % self.eval_freq:
+            raise ValueError(
+                f"checkpoint_freq={self.checkpoint_freq}: use a multiple of eval_freq={self.eval_freq} (a resumed training "
+                "then evaluates on the same grid of env steps), or 0 for a checkpoint at every evaluation"
+            )
+        object.__setattr__(self, "params", dict(self.params))
+        object.__setattr__(self, "env_kwargs", dict(self.env_kwargs))
+
+    @property
+    def name(self) -> str:
+        """The folder name: ``<algo>_<env>[_<variant>]_s<seed>``."""
+        variant = f"_{self.variant}" if self.variant else ""
+        return f"{self.algo}_{self.env}{variant}_s{self.seed}"
+
+    @property
+    def group(self) -> str:
+        """What the seeds of a report row share: ``<algo>`` or ``<algo>_<variant>``."""
+        return f"{self.algo}_{self.variant}" if self.variant else self.algo
+
+    @property
+    def every(self) -> int:
+        """Env steps between checkpoints."""
+        return self.checkpoint_freq or self.eval_freq
+
+    def to_json(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_json(cls, data: Mapping[str, Any]) -> Cell:
+        return cls(**data)
+
+    def same_training(self, other: Cell) -> bool:
+        """Whether ``other`` trains the same thing, allowing a different budget (a cell may be extended)."""
+        return dataclasses.replace(self, n_timesteps=-1) == dataclasses.replace(other, n_timesteps=-1)
+
+    def train_args(self, log_folder: str | Path, num_threads: int, trained_agent: str | Path | None = None) -> list[str]:
+        """The ``python -m rl_zoo3.train`` arguments of this cell (continuing ``trained_agent`` if given)."""
+        args = ["--algo", self.algo, "--env", self.env, "--seed", str(self.seed), "-f", str(log_folder)]
+        args += ["--num-threads", str(num_threads), "--eval-freq", str(self.eval_freq)]
+        args += ["--eval-episodes", str(self.eval_episodes), "-n", str(self.n_timesteps)]
+        if self.conf_file:
+            args += ["--conf-file", self.conf_file]
+        if self.params:
+            args += ["--hyperparams", *(f"{key}:{value}" for key, value in self.params.items())]
+        if self.env_kwargs:
+            args += ["--env-kwargs", *(f"{key}:{value}" for key, value in self.env_kwargs.items())]
+        if trained_agent is not None:
+            args += ["-i", str(trained_agent)]
+        return args
+
+
+def parse_params(items: Sequence[str] | None) -> dict[str, str]:
+    """``["batch_size:32", "policy_kwargs.rnn_type:'gru'"]`` -> ``{"batch_size": "32", ...}`` (rl-zoo3's syntax)."""
+    params = {}
+    for item in items or ():
+        key, sep, value = item.partition(":")
+        if not sep or not key or not value:
+            raise ValueError(f"Cannot read {item!r}: write key:value, with value a Python expression (batch_size:32)")
+        params[key] = value
+    return params
+
+
+def _expressions(values: Mapping[str, Any] | None, what: str) -> dict[str, str]:
+    """A spec file's values as the Python expressions rl-zoo3's ``--hyperparams`` takes."""
+    if values is None:
+        return {}
+    if not isinstance(values, Mapping):
+        raise ValueError(f"{what} must map names to values, got {values!r}")
+    return {str(key): repr(value) for key, value in values.items()}
+
+
+def grid(
+    algos: Iterable[str],
+    envs: Iterable[str],
+    seeds: Iterable[int],
+    variants: Mapping[str, Mapping[str, Any]] | None = None,
+    **common: Any,
+) -> list[Cell]:
+    """The cells of ``algos x envs x variants x seeds``.
+
+    :param variants: ``label -> Cell fields`` (``params``, ``n_timesteps``, ...) that differ from
+        ``common``; ``params`` and ``env_kwargs`` are merged into the common ones. ``None``: one
+        variant, ``""``.
+    :param common: Cell fields shared by every cell
+    """
+    variants = variants or {"": {}}
+    cells = []
+    for algo, env, (label, own), seed in itertools.product(algos, envs, variants.items(), seeds):
+        own = dict(own)
+        fields = {**common, **own}
+        for merged in ("params", "env_kwargs"):
+            fields[merged] = {**common.get(merged, {}), **own.get(merged, {})}
+        if isinstance(fields.get("conf_file"), Mapping):  # one hyperparameter file per algorithm
+            fields["conf_file"] = fields["conf_file"].get(algo)
+        cells.append(Cell(algo=algo, env=env, seed=int(seed), variant=label, **fields))
+    return _unique(cells)
+
+
+def _unique(cells: list[Cell]) -> list[Cell]:
+    names = [cell.name for cell in cells]
+    if len(set(names)) != len(names):
+        raise ValueError(f"The sweep names some cells twice: {sorted({n for n in names if names.count(n) > 1})}")
+    return cells
+
+
+SPEC_KEYS = {"algos", "envs", "seeds", "n_timesteps", "params", "env_kwargs", "conf_file", "eval_freq", "eval_episodes"}
+SPEC_KEYS |= {"checkpoint_freq", "variants", "grids"}
+
+
+def cells_from_spec(spec: Mapping[str, Any], base: Mapping[str, Any] | None = None) -> list[Cell]:
+    """The cells of a sweep file (a mapping read from YAML).
+
+    Top-level keys: ``algos``, ``envs``, ``seeds`` (lists), the common cell fields (``n_timesteps``,
+    ``params``, ``env_kwargs``, ``conf_file``, ``eval_freq``, ``eval_episodes``, ``checkpoint_freq``),
+    and ``variants``: ``label -> fields`` (e.g. ``ctx5: {params: {context_length: 5}}``). Values under
+    ``params``/``env_kwargs`` are YAML values (``history_inputs: oar``), not Python expressions.
+    ``conf_file`` may map algorithms to files (``{td3: baselines/td3.yml}``). ``grids``: a list of
+    such specs, each a grid of its own that inherits the top-level keys, for cells that do not form
+    one grid. ``base`` (the command line's settings) fills what the file does not set.
+    """
+    unknown = set(spec) - SPEC_KEYS
+    if unknown:
+        raise ValueError(f"Unknown keys in the sweep file: {sorted(unknown)}; the keys are {sorted(SPEC_KEYS)}")
+    fields = dict(base or {})
+    for key, value in spec.items():
+        if key in ("params", "env_kwargs"):
+            fields[key] = {**fields.get(key, {}), **_expressions(value, key)}
+        elif key not in ("variants", "grids"):
+            fields[key] = value
+    if "grids" in spec:
+        if not isinstance(spec["grids"], list):
+            raise ValueError(f"grids must be a list of grid specs, got {spec['grids']!r}")
+        inherited = {**fields, **({"variants": spec["variants"]} if "variants" in spec else {})}
+        return _unique([cell for sub in spec["grids"] for cell in _sub_grid(sub, inherited)])
+    variants = {}
+    for label, own in (spec.get("variants") or {}).items():
+        own = dict(own or {})
+        bad = set(own) - (SPEC_KEYS - {"algos", "envs", "seeds", "variants"})
+        if bad:
+            raise ValueError(f"Variant {label!r} sets {sorted(bad)}: a variant may set the cell fields, not algos/envs/seeds")
+        for key in ("params", "env_kwargs"):
+            if key in own:
+                own[key] = _expressions(own[key], f"variant {label!r} {key}")
+        variants[str(label)] = own
+    missing = [key for key in ("algos", "envs", "seeds") if not fields.get(key)]
+    if missing:
+        raise ValueError(f"The sweep names no {', '.join(missing)}: give them in the sweep file or on the command line")
+    algos, envs, seeds = (fields.pop(key) for key in ("algos", "envs", "seeds"))
+    return grid(algos, envs, seeds, variants or None, **fields)
+
+
+def _sub_grid(sub: Mapping[str, Any], inherited: Mapping[str, Any]) -> list[Cell]:
+    if "grids" in sub:
+        raise ValueError("grids cannot be nested")
+    base = {key: value for key, value in inherited.items() if key != "variants"}
+    if "variants" in inherited and "variants" not in sub:
+        sub = {**sub, "variants": inherited["variants"]}
+    return cells_from_spec(sub, base)
+
+
+def read_cell(folder: Path) -> Cell | None:
+    """The cell recorded in ``folder``, or ``None`` for a folder that is not a cell's."""
+    path = folder / CELL_FILE
+    return Cell.from_json(json.loads(path.read_text())) if path.is_file() else None

@@ -1,0 +1,287 @@
+"""The report of a sweep: a markdown table per env and learning curves, from the cells' folders.
+
+Protocol (Ni et al. 2022): a seed's final return is the mean of its evaluation curve over the last
+20 % of its budget; a row is one group (algorithm, or algorithm and variant) at one budget, with the
+mean and standard deviation over its seeds. The normalised score is
+``(R - R_random) / (R_oracle - R_random)``, with ``R_random`` the mean return of uniform random
+actions and ``R_oracle`` the final return of the oracle env's cells trained for the same budget
+(the best group there, or the one named). On tasks with a success metric (``is_success``), the
+success rate is reported beside the return.
+"""
+
+from __future__ import annotations
+
+import re
+import shutil
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from sb3_recurrent_offpolicy.sweep.cells import CELL_FILE, Cell, read_cell
+from sb3_recurrent_offpolicy.sweep.training import CHECKPOINT_FILE, EVALUATIONS_FILE, STATUS_FILE, read_json, write_json
+
+REPORT_FILE = "report.md"
+RANDOM_FILE = "random_returns.json"
+#: the share of the budget at the end whose evaluations make the final return
+FINAL_SHARE = 0.2
+
+
+@dataclass
+class Run:
+    """One finished cell: its evaluation curve and costs."""
+
+    cell: Cell
+    budget: int
+    timesteps: np.ndarray
+    returns: np.ndarray  # mean evaluation return per evaluation
+    successes: np.ndarray | None
+    wall_time: float
+
+    def final(self, curve: np.ndarray | None = None) -> float:
+        """Mean of ``curve`` (the returns) over the evaluations in the last 20 % of the budget."""
+        curve = self.returns if curve is None else curve
+        return float(curve[self.timesteps >= (1 - FINAL_SHARE) * self.budget].mean())
+
+    def first_reaching(self, value: float) -> int | None:
+        """The env steps of the first evaluation whose mean return reached ``value`` (``None``: never)."""
+        hits = np.flatnonzero(self.returns >= value)
+        return int(self.timesteps[hits[0]]) if len(hits) else None
+
+
+@dataclass
+class Row:
+    """The seeds of one group at one budget on one env."""
+
+    env: str
+    group: str
+    budget: int
+    runs: list[Run] = field(default_factory=list)
+
+    @property
+    def finals(self) -> np.ndarray:
+        return np.array([run.final() for run in self.runs])
+
+
+def load_runs(out: Path) -> tuple[list[Run], list[str]]:
+    """The finished cells under ``out``, and a line per unfinished one."""
+    runs, unfinished = [], []
+    for folder in sorted(p for p in out.iterdir() if p.is_dir()):
+        cell = read_cell(folder)
+        if cell is None:
+            continue
+        status = read_json(folder / STATUS_FILE)
+        if status.get("state") != "done" or not (folder / EVALUATIONS_FILE).is_file():
+            steps = status.get("num_timesteps", read_json(folder / CHECKPOINT_FILE).get("num_timesteps", 0))
+            unfinished.append(f"{cell.name}: {status.get('state', 'not started')} at {steps} env steps")
+            continue
+        with np.load(folder / EVALUATIONS_FILE) as data:
+            successes = data["successes"].mean(axis=1) if "successes" in data else None
+            runs.append(
+                Run(
+                    cell,
+                    int(status["n_timesteps"]),
+                    data["timesteps"],
+                    data["results"].mean(axis=1),
+                    successes,
+                    status["wall_time"],
+                )
+            )
+    return runs, unfinished
+
+
+def rows_of(runs: Sequence[Run]) -> dict[str, list[Row]]:
+    """env -> its rows, ordered by group then budget."""
+    rows: dict[tuple[str, str, int], Row] = {}
+    for run in runs:
+        key = (run.cell.env, run.cell.group, run.budget)
+        rows.setdefault(key, Row(*key)).runs.append(run)
+    by_env: dict[str, list[Row]] = {}
+    for key in sorted(rows):
+        by_env.setdefault(key[0], []).append(rows[key])
+    return by_env
+
+
+def random_return(env_id: str, episodes: int, cache: Path) -> float:
+    """Mean return of uniform random actions on ``env_id`` over ``episodes`` seeded episodes (cached in ``cache``)."""
+    import gymnasium as gym
+
+    import zoo_envs  # noqa: F401  (registers the package's env ids)
+
+    known = read_json(cache)
+    key = f"{env_id} x{episodes}"
+    if key not in known:
+        env = gym.make(env_id)
+        env.action_space.seed(0)
+        total = []
+        for episode in range(episodes):
+            env.reset(seed=episode)
+            done, ret = False, 0.0
+            while not done:
+                _, reward, terminated, truncated, _ = env.step(env.action_space.sample())
+                ret, done = ret + float(reward), terminated or truncated
+            total.append(ret)
+        env.close()
+        known[key] = float(np.mean(total))
+        write_json(cache, known)
+    return known[key]
+
+
+def _parse_pairs(items: Sequence[str], what: str) -> dict[str, str]:
+    pairs = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key or not value:
+            raise ValueError(f"Cannot read {what} {item!r}: write ENV={'ORACLE_ENV[:GROUP]' if what == 'oracle' else 'VALUE'}")
+        pairs[key] = value
+    return pairs
+
+
+def _oracle_return(rows: Sequence[Row], budget: int, group: str | None) -> tuple[float, str] | None:
+    """The oracle env's final return at ``budget``: the named group's, else the best group's (mean over seeds)."""
+    candidates = [row for row in rows if row.budget == budget and (group is None or row.group == group)]
+    if not candidates:
+        return None
+    best = max(candidates, key=lambda row: row.finals.mean())
+    return float(best.finals.mean()), best.group
+
+
+def _fmt_steps(steps: float) -> str:
+    return f"{steps / 1e6:g}M" if steps >= 1e6 else f"{steps / 1e3:g}k"
+
+
+def _fmt_time(seconds: float) -> str:
+    if seconds >= 3600:
+        return f"{seconds / 3600:.1f} h"
+    return f"{seconds / 60:.0f} min" if seconds >= 60 else f"{seconds:.0f} s"
+
+
+def env_table(env: str, rows: Sequence[Row], oracle: tuple[list[Row], str | None, float] | None, target: float | None) -> str:
+    """The markdown table of one env."""
+    head = ["agent", "seeds", "env steps", "final return", "per seed"]
+    if any(run.successes is not None for row in rows for run in row.runs):
+        head.append("final success")
+    if oracle is not None:
+        head += ["normalised", "per seed (normalised)", "oracle"]
+    if target is not None:
+        head.append(f"env steps to {target:g} (per seed)")
+    head += ["wall time per run", "env steps/s"]
+    lines = [f"| {' | '.join(head)} |", f"|{'---|' * len(head)}"]
+    for row in rows:
+        finals = row.finals
+        cells = [row.group, str(len(row.runs)), _fmt_steps(row.budget), f"{finals.mean():.1f} ± {finals.std():.1f}"]
+        cells.append(", ".join(f"{value:.1f}" for value in finals))
+        if "final success" in head:
+            rates = [run.final(run.successes) for run in row.runs if run.successes is not None]
+            cells.append(f"{np.mean(rates):.2f} ± {np.std(rates):.2f}" if rates else "")
+        if oracle is not None:
+            oracle_rows, oracle_group, r_random = oracle
+            found = _oracle_return(oracle_rows, row.budget, oracle_group)
+            if found is None:
+                cells += ["", "", "no oracle at this budget"]
+            else:
+                r_oracle, name = found
+                norm = (finals - r_random) / (r_oracle - r_random)
+                cells += [
+                    f"{norm.mean():.2f} ± {norm.std():.2f}",
+                    ", ".join(f"{n:.2f}" for n in norm),
+                    f"{name} {r_oracle:.1f}",
+                ]
+        if target is not None:
+            reached = [run.first_reaching(target) for run in row.runs]
+            cells.append(", ".join("never" if r is None else _fmt_steps(r) for r in reached))
+        walls = np.array([run.wall_time for run in row.runs])
+        cells += [_fmt_time(walls.mean()), f"{np.mean([row.budget / w for w in walls]):.0f}"]
+        lines.append(f"| {' | '.join(cells)} |")
+    return "\n".join(lines)
+
+
+def plot_env(env: str, rows: Sequence[Row], path: Path, r_random: float | None) -> None:
+    """Learning curves of one env: per row the mean over seeds and a band of one standard deviation."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for row in rows:
+        length = min(len(run.returns) for run in row.runs)
+        steps = row.runs[0].timesteps[:length]
+        curves = np.stack([run.returns[:length] for run in row.runs])
+        mean, std = curves.mean(axis=0), curves.std(axis=0)
+        ax.plot(steps, mean, label=f"{row.group}, {_fmt_steps(row.budget)} ({len(row.runs)} seeds)")
+        ax.fill_between(steps, mean - std, mean + std, alpha=0.2)
+    if r_random is not None:
+        ax.axhline(r_random, color="grey", ls=":", label="random actions")
+    episodes = rows[0].runs[0].cell.eval_episodes
+    ax.set(title=env, xlabel="env steps", ylabel=f"deterministic evaluation return ({episodes} episodes)")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def _file_name(env: str) -> str:
+    return "curves_" + re.sub(r"[^A-Za-z0-9_.-]", "_", env) + ".png"
+
+
+def write_report(out: str | Path, oracles: Sequence[str] = (), targets: Sequence[str] = (), random_episodes: int = 10) -> str:
+    """Write ``report.md`` and one ``curves_<env>.png`` per env into ``out``; return the markdown.
+
+    :param oracles: ``ENV=ORACLE_ENV`` or ``ENV=ORACLE_ENV:GROUP`` (normalise ENV against ORACLE_ENV's cells)
+    :param targets: ``ENV=VALUE`` (report the env steps at which each seed first reached VALUE)
+    :param random_episodes: episodes of random actions that estimate ``R_random``
+    """
+    out = Path(out)
+    runs, unfinished = load_runs(out)
+    if not runs:
+        raise ValueError(
+            f"No finished cell under {out}: run the sweep first (python -m sb3_recurrent_offpolicy.sweep run ...)"
+        )
+    by_env = rows_of(runs)
+    oracle_of = {env: value.partition(":") for env, value in _parse_pairs(oracles, "oracle").items()}
+    target_of = {env: float(value) for env, value in _parse_pairs(targets, "target").items()}
+    sections = [f"# Sweep {out.name}", ""]
+    sections.append(
+        f"Final return: mean of each seed's evaluation curve over the last {FINAL_SHARE:.0%} of its budget; "
+        "mean ± std over seeds. Wall time and env steps/s: per run, of the training up to its last checkpoint."
+    )
+    for env, rows in by_env.items():
+        oracle = None
+        r_random = None
+        if env in oracle_of:
+            oracle_env, _, group = oracle_of[env]
+            r_random = random_return(env, random_episodes, out / RANDOM_FILE)
+            oracle = (by_env.get(oracle_env, []), group or None, r_random)
+            sections += ["", f"## {env} (oracle: {oracle_env}, R_random = {r_random:.1f} over {random_episodes} episodes)"]
+        else:
+            sections += ["", f"## {env}"]
+        sections += ["", env_table(env, rows, oracle, target_of.get(env)), "", f"![{env}]({_file_name(env)})"]
+        plot_env(env, rows, out / _file_name(env), r_random)
+    if unfinished:
+        sections += ["", "## Not finished", ""] + [f"- {line}" for line in unfinished]
+    text = "\n".join(sections) + "\n"
+    (out / REPORT_FILE).write_text(text)
+    print(text)
+    return text
+
+
+def export(out: str | Path, dest: str | Path) -> list[str]:
+    """Copy the small files of every cell under ``out`` (cell, status, evaluations) to ``dest``; return the cell names.
+
+    ``report`` reads a copy as it reads the sweep itself: this is the part of a sweep worth keeping
+    in a repository, without the checkpoints, replay buffers and logs.
+    """
+    out, dest = Path(out), Path(dest)
+    names = []
+    for folder in sorted(p for p in out.iterdir() if p.is_dir()):
+        if read_cell(folder) is None:
+            continue
+        target = dest / folder.name
+        target.mkdir(parents=True, exist_ok=True)
+        for name in (CELL_FILE, STATUS_FILE, EVALUATIONS_FILE):
+            if (folder / name).is_file():
+                shutil.copyfile(folder / name, target / name)
+        names.append(folder.name)
+    return names

@@ -1,0 +1,237 @@
+"""Run a sweep's cells as Ray tasks, on a local Ray sized to the machine or on a running Ray cluster.
+
+Each pending cell is one Ray task in a fresh worker process (``max_calls=1``: a cell's torch
+threads, seeds and patched rl-zoo3 never meet another cell's), asking for ``cpus_per_run`` CPUs and
+``gpus_per_run`` GPUs (fractions pack several trainings onto one GPU, as the paper did). A failing
+task is retried by Ray up to ``max_retries`` times, each attempt resuming from the cell's last
+checkpoint; then the cell is recorded as failed and the others go on. Finished cells are skipped, so
+rerunning the same command after an interruption continues where the sweep stopped.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import io
+import os
+import sys
+import tempfile
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from sb3_recurrent_offpolicy.sweep.cells import Cell
+from sb3_recurrent_offpolicy.sweep.training import CellFolder, train_cell
+
+#: seconds between two refreshes of the console progress
+REFRESH = 1.0
+
+
+def check_algorithms(cells: Sequence[Cell]) -> None:
+    """Fail early, naming the choices, on an algorithm rl-zoo3 does not know."""
+    from rl_zoo3.utils import ALGOS
+
+    import sb3_recurrent_offpolicy.zoo  # noqa: F401
+
+    unknown = sorted({cell.algo for cell in cells} - set(ALGOS))
+    if unknown:
+        raise ValueError(f"Unknown rl-zoo3 algorithm(s) {unknown}: choose from {sorted(ALGOS)}")
+
+
+def resolve_budget(cell: Cell) -> int | None:
+    """The env steps ``cell`` trains for: its own ``n_timesteps``, else its rl-zoo3 entry's (``None`` if unknown)."""
+    if cell.n_timesteps > 0:
+        return cell.n_timesteps
+    from rl_zoo3.exp_manager import ExperimentManager
+
+    with tempfile.TemporaryDirectory() as logs, contextlib.redirect_stdout(io.StringIO()):
+        manager = ExperimentManager(argparse.Namespace(), cell.algo, cell.env, logs, hyperparams=None, config=cell.conf_file)
+        try:
+            hyperparams, _ = manager.read_hyperparameters()
+        except (ValueError, OSError, KeyError):
+            return None  # the cell itself will fail with rl-zoo3's own error
+    value = cell.params.get("n_timesteps", hyperparams.get("n_timesteps"))
+    return int(float(eval(value, {}) if isinstance(value, str) else value)) if value is not None else None
+
+
+def _pending(folder: CellFolder, budget: int | None) -> bool:
+    """Whether the cell still has training to do (a finished cell whose budget grew has)."""
+    status = folder.status
+    if status.get("state") != "done":
+        return True
+    return budget is not None and budget > int(status.get("num_timesteps", 0))
+
+
+def _cell_task(cwd: str, out: str, cell_data: dict[str, Any], num_threads: int, tracker: Any) -> dict[str, Any]:
+    """A Ray task: train one cell (in its own worker process), reporting progress to ``tracker``.
+
+    It runs in the sweep command's working directory ``cwd``, so that relative paths (the output
+    directory, hyperparameter files) mean what they meant where the command was typed.
+    """
+    if not os.path.isdir(cwd):
+        raise FileNotFoundError(
+            f"The sweep's working directory {cwd} does not exist on {os.uname().nodename}: run the sweep "
+            "from a folder every node of the cluster sees (a shared file system)"
+        )
+    os.chdir(cwd)
+    cell = Cell.from_json(cell_data)
+
+    def progress(steps: int) -> None:
+        tracker.update.remote(cell.name, steps)
+
+    return train_cell(CellFolder(out, cell), num_threads=num_threads, progress=progress)
+
+
+class _Progress:
+    """A Ray actor holding the env steps done per cell, updated by the cells, read by the driver."""
+
+    def __init__(self, steps: dict[str, int]) -> None:
+        self.steps = dict(steps)
+
+    def update(self, name: str, steps: int) -> None:
+        self.steps[name] = steps
+
+    def snapshot(self) -> dict[str, int]:
+        return self.steps
+
+
+def _start_ray(address: str | None, num_cpus: int | None) -> bool:
+    """Connect to ``address`` or start a local Ray; return whether this call started it."""
+    import ray
+
+    if ray.is_initialized():
+        return False
+    if address:
+        ray.init(address=address, log_to_driver=False)
+    else:
+        ray.init(num_cpus=num_cpus, include_dashboard=False, log_to_driver=False)
+    return True
+
+
+def _check_resources(cpus_per_run: float, gpus_per_run: float) -> None:
+    import ray
+
+    resources = ray.cluster_resources()
+    for name, need in (("CPU", cpus_per_run), ("GPU", gpus_per_run)):
+        have = resources.get(name, 0)
+        if need > have:
+            raise ValueError(
+                f"Each cell asks for {need} {name}s but the Ray cluster has {have}: lower --{name.lower()}s-per-run "
+                "or add machines with `ray start --address=...`."
+            )
+
+
+def run_sweep(
+    cells: Sequence[Cell],
+    out: str | Path,
+    cpus_per_run: float = 1,
+    gpus_per_run: float = 0,
+    address: str | None = None,
+    num_cpus: int | None = None,
+    max_retries: int = 2,
+    show_progress: bool = True,
+) -> dict[str, dict[str, Any]]:
+    """Train every unfinished cell of ``cells`` under ``out``; return each cell's status by name.
+
+    :param cells: the sweep's cells
+    :param out: the output directory, one folder per cell (on a cluster: a folder every node sees)
+    :param cpus_per_run: CPUs per cell (also its torch threads, at least 1)
+    :param gpus_per_run: GPUs per cell (0.125: eight cells share one GPU)
+    :param address: a running Ray cluster's address; ``None`` starts a local Ray
+    :param num_cpus: CPUs of the local Ray (``None``: all of the machine's)
+    :param max_retries: attempts after the first, per cell, each resuming from its last checkpoint
+    :param show_progress: a progress bar (cells done / running / failed / pending, env steps, ETA)
+    """
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    check_algorithms(cells)
+    folders = [CellFolder(out, cell) for cell in cells]
+    for folder in folders:
+        folder.claim()
+    budgets = {folder.cell.name: resolve_budget(folder.cell) for folder in folders}
+    todo = [folder for folder in folders if _pending(folder, budgets[folder.cell.name])]
+    statuses = {folder.cell.name: folder.status for folder in folders}
+    print(f"sweep {out}: {len(cells)} cells, {len(cells) - len(todo)} finished, {len(todo)} to train")
+    if not todo:
+        return statuses
+
+    import ray
+
+    started = _start_ray(address, num_cpus)
+    try:
+        _check_resources(cpus_per_run, gpus_per_run)
+        done_steps = {f.cell.name: int(f.checkpoint.get("num_timesteps", 0)) for f in folders}
+        tracker = ray.remote(num_cpus=0)(_Progress).remote(done_steps)
+        task = ray.remote(max_calls=1)(_cell_task)
+        refs = {
+            task.options(
+                num_cpus=cpus_per_run,
+                num_gpus=gpus_per_run,
+                max_retries=max_retries,
+                retry_exceptions=True,
+                name=folder.cell.name,
+            ).remote(os.getcwd(), str(out), folder.cell.to_json(), max(1, int(cpus_per_run)), tracker): folder
+            for folder in todo
+        }
+        total = sum(budgets[f.cell.name] or 0 for f in folders)
+        _wait(refs, tracker, statuses, done_steps, total, show_progress)
+    except KeyboardInterrupt:
+        print(f"\ninterrupted: rerun the same command to resume each cell from its last checkpoint (under {out})")
+        raise
+    finally:
+        if started:
+            ray.shutdown()
+    failed = [name for name, status in statuses.items() if status.get("state") != "done"]
+    print(
+        f"sweep {out}: {len(cells) - len(failed)} of {len(cells)} cells finished" + (f"; failed: {failed}" if failed else "")
+    )
+    return statuses
+
+
+def _wait(
+    refs: dict[Any, CellFolder],
+    tracker: Any,
+    statuses: dict[str, dict[str, Any]],
+    done_steps: dict[str, int],
+    total: int,
+    show_progress: bool,
+) -> None:
+    """Collect the tasks as they end, recording failures, while a progress bar shows the sweep."""
+    import ray
+    from tqdm.auto import tqdm
+
+    initial = sum(done_steps.values())
+    interactive = sys.stderr.isatty()  # a log file gets a line every 30 s, a terminal a refreshed bar
+    bar = tqdm(
+        total=total or None,
+        initial=initial,
+        unit="step",
+        disable=not show_progress,
+        dynamic_ncols=True,
+        mininterval=REFRESH if interactive else 30.0,
+    )
+    n_done = len(statuses) - len(refs)
+    n_failed, waiting = 0, dict(refs)
+    while waiting:
+        ready, _ = ray.wait(list(waiting), num_returns=1, timeout=REFRESH)
+        for ref in ready:
+            folder = waiting.pop(ref)
+            name = folder.cell.name
+            try:
+                statuses[name] = ray.get(ref)
+                n_done += 1
+                bar.write(f"done    {name}: {statuses[name]['num_timesteps']} env steps, {statuses[name]['wall_time']:.0f} s")
+            except ray.exceptions.RayError as error:
+                cause = getattr(error, "cause", None) or error
+                # the worker recorded its traceback; a crashed worker (killed, out of memory) could not
+                error_text = folder.status.get("error") or f"{type(cause).__name__}: {cause}"
+                statuses[name] = folder.update_status(state="failed", error=error_text)
+                n_failed += 1
+                bar.write(
+                    f"FAILED  {name} after {statuses[name].get('attempts', '?')} attempt(s): {type(cause).__name__}: {cause}"
+                )
+        steps = ray.get(tracker.snapshot.remote())
+        running = sum(steps.get(f.cell.name, 0) > done_steps.get(f.cell.name, 0) for f in waiting.values())
+        bar.set_postfix_str(f"cells done {n_done} running {running} failed {n_failed} pending {len(waiting) - running}", False)
+        bar.update(sum(steps.values()) - bar.n)  # redraws at most every mininterval
+    bar.close()

@@ -1,0 +1,281 @@
+"""The sweep runner: cells, resumable trainings through rl-zoo3, the Ray runner (local, capped for CI), the report."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+pytest.importorskip("ray")
+pytest.importorskip("rl_zoo3")
+
+from sb3_recurrent_offpolicy.sweep.cells import Cell, cells_from_spec, grid, parse_params  # noqa: E402
+from sb3_recurrent_offpolicy.sweep.report import export, write_report  # noqa: E402
+from sb3_recurrent_offpolicy.sweep.training import CellFolder, train_cell  # noqa: E402
+
+#: a tiny recurrent setting (PendulumV-v0's entry, smaller): a few seconds per 1000 env steps
+TINY = {
+    "learning_starts": "100",
+    "batch_size": "4",
+    "context_length": "4",
+    "policy_kwargs.rnn_hidden_size": "8",
+    "policy_kwargs.net_arch": "[8]",
+}
+TINY_ARGS = [f"{key}:{value}" for key, value in TINY.items()]
+
+
+def tiny_cell(**fields) -> Cell:
+    return Cell(
+        **{"algo": "rtd3", "env": "PendulumV-v0", "seed": 0, "eval_freq": 100, "eval_episodes": 1, "params": TINY, **fields}
+    )
+
+
+def sweep(*args: str, cwd: Path, **kwargs) -> subprocess.Popen:
+    command = [sys.executable, "-m", "sb3_recurrent_offpolicy.sweep", *args]
+    return subprocess.Popen(command, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, **kwargs)
+
+
+def status(out: Path, name: str) -> dict:
+    path = out / name / "status.json"
+    return json.loads(path.read_text()) if path.is_file() else {}
+
+
+def evaluations(out: Path, name: str) -> np.ndarray:
+    with np.load(out / name / "evaluations.npz") as data:
+        return data["timesteps"]
+
+
+# ---------------------------------------------------------------------- cells
+def test_grid_names_every_cell_and_merges_variant_settings():
+    cells = grid(["rtd3", "td3"], ["HopperV-v0"], [0, 1], {"": {}, "ctx5": {"params": {"context_length": "5"}}}, params=TINY)
+    assert [c.name for c in cells][:4] == [
+        "rtd3_HopperV-v0_s0",
+        "rtd3_HopperV-v0_s1",
+        "rtd3_HopperV-v0_ctx5_s0",
+        "rtd3_HopperV-v0_ctx5_s1",
+    ]
+    assert cells[2].params == {**TINY, "context_length": "5"} and cells[2].group == "rtd3_ctx5"
+    assert "--hyperparams" in cells[2].train_args("logs", 1) and "context_length:5" in cells[2].train_args("logs", 1)
+
+
+def test_sweep_file_values_become_python_expressions():
+    spec = {
+        "algos": ["rsac"],
+        "envs": ["PendulumV-v0"],
+        "seeds": [0],
+        "params": {"gamma": 0.9},
+        "variants": {"oa": {"params": {"policy_kwargs.history_inputs": "oa"}}, "gru": {"n_timesteps": 500}},
+    }
+    oa, gru = cells_from_spec(spec, base={"n_timesteps": 1000})
+    assert oa.params == {"gamma": "0.9", "policy_kwargs.history_inputs": "'oa'"} and oa.n_timesteps == 1000
+    assert gru.n_timesteps == 500 and gru.variant == "gru"
+
+
+@pytest.mark.parametrize(
+    "spec, message",
+    [
+        ({"algos": ["rtd3"], "envs": ["E"], "seeds": [0], "lr": 1}, "Unknown keys"),
+        ({"algos": ["rtd3"], "envs": ["E"]}, "names no seeds"),
+        ({"algos": ["rtd3"], "envs": ["E"], "seeds": [0], "variants": {"x": {"seeds": [1]}}}, "not algos/envs/seeds"),
+        ({"algos": ["rtd3"], "envs": ["E"], "seeds": [0], "variants": {"a b": {}}}, "folder name"),
+    ],
+)
+def test_bad_sweep_files_are_clear_errors(spec, message):
+    with pytest.raises(ValueError, match=message):
+        cells_from_spec(spec)
+
+
+def test_bad_params_and_checkpoint_freq_are_clear_errors():
+    with pytest.raises(ValueError, match="key:value"):
+        parse_params(["batch_size=32"])
+    with pytest.raises(ValueError, match="multiple of eval_freq"):
+        tiny_cell(checkpoint_freq=150)
+
+
+def test_a_folder_of_another_setting_is_refused(tmp_path):
+    CellFolder(tmp_path, tiny_cell()).claim()
+    CellFolder(tmp_path, tiny_cell(n_timesteps=5000)).claim()  # a longer budget continues the same training
+    with pytest.raises(ValueError, match="another setting.*context_length"):
+        CellFolder(tmp_path, tiny_cell(params={**TINY, "context_length": "8"})).claim()
+
+
+# ---------------------------------------------------------------------- one cell, in this process
+def test_a_cell_trains_through_rl_zoo3_and_an_extended_budget_resumes_it(tmp_path):
+    folder = CellFolder(tmp_path, tiny_cell(n_timesteps=300))
+    folder.claim()
+    first = train_cell(folder, log_output=False)
+    assert first["state"] == "done" and first["num_timesteps"] == 300 and first["attempts"] == 1
+    np.testing.assert_array_equal(evaluations(tmp_path, folder.cell.name), [100, 200, 300])
+    # the policy kwarg override kept the entry's other policy kwargs (history_inputs 'oar')
+    config = yaml.unsafe_load((tmp_path / folder.cell.name / "logs/rtd3/PendulumV-v0_1/PendulumV-v0/config.yml").read_text())
+    policy_kwargs = dict(config)["policy_kwargs"]
+    assert "history_inputs='oar'" in policy_kwargs and "rnn_hidden_size=8" in policy_kwargs
+
+    longer = CellFolder(tmp_path, tiny_cell(n_timesteps=500))
+    longer.claim()
+    second = train_cell(longer, log_output=False)
+    assert second["num_timesteps"] == 500 and second["attempts"] == 2
+    np.testing.assert_array_equal(evaluations(tmp_path, folder.cell.name), [100, 200, 300, 400, 500])
+    from sb3_recurrent_offpolicy import RecurrentTD3
+
+    checkpoint = tmp_path / folder.cell.name / longer.checkpoint["folder"]
+    model = RecurrentTD3.load(checkpoint / "model.zip")
+    model.load_replay_buffer(checkpoint / "replay_buffer.pkl")
+    assert model.num_timesteps == 500 and model.replay_buffer.size() >= 500  # the first 300 steps' transitions kept
+    assert model.policy.actor.encoder.rnn.hidden_size == 8
+
+
+def test_a_failing_training_is_recorded_with_its_error(tmp_path):
+    folder = CellFolder(tmp_path, tiny_cell(env="NoSuchEnv-v0", n_timesteps=300))
+    folder.claim()
+    with pytest.raises(ValueError, match="not found in gym registry"):
+        train_cell(folder, log_output=False)
+    assert folder.status["state"] == "failed" and "not found in gym registry" in folder.status["error"]
+
+
+# ---------------------------------------------------------------------- the Ray runner
+def _spec(tmp_path: Path) -> Path:
+    spec = {
+        "algos": ["rtd3", "rsac"],
+        "envs": ["PendulumV-v0"],
+        "seeds": [0],
+        "eval_freq": 200,
+        "eval_episodes": 1,
+        "params": {key: yaml.safe_load(value) for key, value in TINY.items()},
+        "variants": {"short": {"n_timesteps": 400}, "long": {"n_timesteps": 2400}},
+    }
+    path = tmp_path / "sweep.yml"
+    path.write_text(yaml.safe_dump(spec))
+    return path
+
+
+def test_a_killed_sweep_resumes_without_retraining_finished_cells(tmp_path):
+    """A 2 x 2 sweep on a local Ray of 2 CPUs, interrupted (Ctrl-C) once a short cell finished and a long one checkpointed."""
+    out, run = tmp_path / "sw", ["run", "--spec", str(_spec(tmp_path)), "--out", "sw", "--num-cpus", "2", "--no-progress"]
+    first = sweep(*run, cwd=tmp_path, start_new_session=True)
+    names = [f"{algo}_PendulumV-v0_{variant}_s0" for algo in ("rtd3", "rsac") for variant in ("short", "long")]
+    deadline, interrupted = time.time() + 240, None
+    while time.time() < deadline and first.poll() is None:
+        done = [n for n in names if status(out, n).get("state") == "done"]
+        partial = [n for n in names if n not in done and (out / n / "checkpoint.json").is_file()]
+        if done and partial:
+            interrupted = partial[0]
+            os.killpg(first.pid, signal.SIGINT)
+            break
+        time.sleep(0.2)
+    output = first.communicate(timeout=120)[0]
+    assert interrupted is not None, output
+    assert first.returncode != 0 and "rerun the same command" in output, output
+    steps_before = json.loads((out / interrupted / "checkpoint.json").read_text())["num_timesteps"]
+    evals_before = evaluations(out, interrupted)
+    finished = {n: (out / n / "checkpoint.json").stat().st_mtime_ns for n in names if status(out, n).get("state") == "done"}
+
+    second = sweep(*run, cwd=tmp_path)
+    output = second.communicate(timeout=300)[0]
+    assert second.returncode == 0, output
+    assert all(status(out, n)["state"] == "done" for n in names), output
+    for name, mtime in finished.items():  # not retrained
+        assert (out / name / "checkpoint.json").stat().st_mtime_ns == mtime and status(out, name)["attempts"] == 1
+    log = (out / interrupted / "train.log").read_text()
+    assert f"-i {out.name}/{interrupted}/checkpoints/{steps_before:012d}/model.zip" in log and "Loading replay buffer" in log
+    after = evaluations(out, interrupted)
+    np.testing.assert_array_equal(after[: len(evals_before)], evals_before)  # the evaluation history is kept
+    assert after[-1] == 2400 and np.all(np.diff(after) == 200)  # and goes on from the checkpoint on the same grid
+
+    start = time.time()
+    third = sweep(*run, cwd=tmp_path)
+    output = third.communicate(timeout=60)[0]
+    assert third.returncode == 0 and "4 finished, 0 to train" in output and time.time() - start < 60
+
+
+def test_a_cell_that_fails_is_reported_while_the_others_finish(tmp_path):
+    args = ["run", "--algos", "rtd3", "--envs", "PendulumV-v0", "NoSuchEnv-v0", "--seeds", "0", "-n", "200"]
+    args += ["--eval-freq", "100", "--eval-episodes", "1", "--params", *TINY_ARGS, "--out", "sw", "--num-cpus", "2"]
+    result = sweep(*args, "--max-retries", "1", "--no-progress", cwd=tmp_path)
+    output = result.communicate(timeout=240)[0]
+    assert result.returncode == 1 and "FAILED  rtd3_NoSuchEnv-v0_s0 after 2 attempt(s)" in output, output
+    failed = status(tmp_path / "sw", "rtd3_NoSuchEnv-v0_s0")
+    assert failed["state"] == "failed" and "not found in gym registry" in failed["error"] and failed["attempts"] == 2
+    assert status(tmp_path / "sw", "rtd3_PendulumV-v0_s0")["state"] == "done"
+
+
+def test_an_unknown_algorithm_is_refused_before_anything_runs(tmp_path):
+    result = sweep("run", "--algos", "nope", "--envs", "PendulumV-v0", "--seeds", "0", "--out", "sw", cwd=tmp_path)
+    output = result.communicate(timeout=120)[0]
+    assert result.returncode != 0 and "Unknown rl-zoo3 algorithm(s) ['nope']" in output and "rtd3" in output
+
+
+# ---------------------------------------------------------------------- the report
+def _fixture(out: Path) -> None:
+    """Two agents x 2 seeds on PendulumV-v0 and one oracle agent, 1000 env steps, evaluations every 100."""
+    steps = np.arange(100, 1001, 100)
+    finals = {("rtd3", "PendulumV-v0"): [-200.0, -400.0], ("td3", "PendulumV-v0"): [-1000.0, -1100.0]}
+    finals[("td3", "PendulumOracle-v0")] = [-150.0, -250.0]
+    for (algo, env), values in finals.items():
+        for seed, final in enumerate(values):
+            cell = Cell(algo=algo, env=env, seed=seed, n_timesteps=1000, eval_freq=100, eval_episodes=2)
+            folder = out / cell.name
+            folder.mkdir(parents=True)
+            (folder / "cell.json").write_text(json.dumps(cell.to_json()))
+            (folder / "status.json").write_text(json.dumps({"state": "done", "n_timesteps": 1000, "wall_time": 100.0}))
+            curve = np.linspace(-1300, final, len(steps))
+            curve[-3:] = final  # the last 20 % of the budget: evaluations at 800, 900 and 1000
+            np.savez(
+                folder / "evaluations.npz", timesteps=steps, results=np.stack([curve, curve], axis=1), ep_lengths=steps * 0
+            )
+    (out / "random_returns.json").write_text(json.dumps({"PendulumV-v0 x10": -1300.0}))
+
+
+def test_report_writes_a_table_per_env_and_curves(tmp_path):
+    _fixture(tmp_path / "sw")
+    text = write_report(tmp_path / "sw", oracles=["PendulumV-v0=PendulumOracle-v0"], targets=["PendulumV-v0=-500"])
+    assert "## PendulumV-v0 (oracle: PendulumOracle-v0, R_random = -1300.0" in text
+    # rtd3: finals -200, -400, oracle td3 -200: normalised (R + 1300) / (-200 + 1300) = 1.00, 0.82
+    assert "| rtd3 | 2 | 1k | -300.0 ± 100.0 | -200.0, -400.0 | 0.91 ± 0.09 | 1.00, 0.82 | td3 -200.0 |" in text
+    assert "| td3 | 2 | 1k | -1050.0 ± 50.0 |" in text and "never, never" in text
+    assert (tmp_path / "sw" / "report.md").read_text() == text
+    assert (tmp_path / "sw" / "curves_PendulumV-v0.png").stat().st_size > 0
+    assert (tmp_path / "sw" / "curves_PendulumOracle-v0.png").stat().st_size > 0
+
+
+def test_an_exported_sweep_reports_the_same(tmp_path):
+    _fixture(tmp_path / "sw")
+    (tmp_path / "sw" / "td3_PendulumV-v0_s0" / "checkpoints").mkdir()  # what export leaves behind
+    assert len(export(tmp_path / "sw", tmp_path / "kept")) == 6
+    assert not (tmp_path / "kept" / "td3_PendulumV-v0_s0" / "checkpoints").exists()
+    (tmp_path / "kept" / "random_returns.json").write_text((tmp_path / "sw" / "random_returns.json").read_text())
+    oracle = ["PendulumV-v0=PendulumOracle-v0"]
+    kept, original = write_report(tmp_path / "kept", oracles=oracle), write_report(tmp_path / "sw", oracles=oracle)
+    assert kept.split("\n", 1)[1] == original.split("\n", 1)[1]  # all but the title
+
+
+def test_report_of_nothing_finished_says_so(tmp_path):
+    (tmp_path / "sw").mkdir()
+    with pytest.raises(ValueError, match="No finished cell"):
+        write_report(tmp_path / "sw")
+
+
+def test_a_sweep_file_of_several_grids_with_a_file_per_algorithm():
+    spec = {
+        "seeds": [0, 1],
+        "n_timesteps": 1000,
+        "conf_file": {"td3": "baselines/td3.yml"},
+        "grids": [
+            {"algos": ["rtd3"], "envs": ["HopperV-v0"], "params": {"context_length": 32}},
+            {"algos": ["td3"], "envs": ["HopperV-v0", "HopperOracle-v0"], "seeds": [0], "n_timesteps": 500},
+        ],
+    }
+    cells = cells_from_spec(spec)
+    assert [c.name for c in cells] == ["rtd3_HopperV-v0_s0", "rtd3_HopperV-v0_s1", "td3_HopperV-v0_s0", "td3_HopperOracle-v0_s0"]
+    assert cells[0].conf_file is None and cells[0].params == {"context_length": "32"} and cells[0].n_timesteps == 1000
+    assert cells[2].conf_file == "baselines/td3.yml" and cells[2].n_timesteps == 500 and cells[2].params == {}
+    with pytest.raises(ValueError, match="twice"):
+        cells_from_spec({**spec, "grids": spec["grids"] + spec["grids"][:1]})
