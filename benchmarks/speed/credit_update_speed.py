@@ -2,11 +2,11 @@
 
 Fills the buffer with random episodes of the task (no update), then times ``--steps`` updates of
 whole-episode windows (context -1). Sizes: the paper's (RNN 128, MLP [128, 128], batch 32, CNN
-embedders) and the CPU-sized benchmark configuration of ``benchmarks/learning.py`` (RNN 64, MLP
+embedders) and the CPU-sized benchmark setting of ``benchmarks/learning/discrete.yml`` (RNN 64, MLP
 [64, 64]). The cost of a full run is the paper's budget times its ratio of 1/4 gradient steps per
 env step, divided by the measured rate (acting and evaluation not counted).
 
-usage: python benchmarks/credit_update_speed.py [--steps 10] [--threads 1] [--device cpu]
+usage: python benchmarks/speed/credit_update_speed.py [--steps 10] [--threads 1] [--device cpu]
 """
 
 from __future__ import annotations

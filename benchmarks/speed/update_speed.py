@@ -3,7 +3,7 @@
 The floor (``../shared/bench/floor_rtd3.py``, a hand-fused PyTorch recurrent TD3 update) runs in a
 subprocess, alternating with the project's measurements in the same run, so both see the same machine.
 
-usage: python benchmarks/update_speed.py [--steps 20] [--rounds 3] [--batch 64] [--len 64] [--threads 1] [--floor PATH]
+usage: python benchmarks/speed/update_speed.py [--steps 20] [--rounds 3] [--batch 64] [--len 64] [--threads 1] [--floor PATH]
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ from common import RandomWalkEnv  # noqa: E402
 
 from sb3_recurrent_offpolicy import RecurrentSAC, RecurrentTD3  # noqa: E402
 
-FLOOR = os.path.join(os.path.dirname(__file__), "..", "..", "shared", "bench", "floor_rtd3.py")
+FLOOR = os.path.join(os.path.dirname(__file__), "..", "..", "..", "shared", "bench", "floor_rtd3.py")
 
 
 def project_rate(algo: str, rnn: str, batch: int, length: int, steps: int, device: str, policy_delay: int) -> float:

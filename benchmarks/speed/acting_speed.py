@@ -3,7 +3,7 @@
 Both act through their policy from the first step (``learning_starts=0``), on the same env, in
 alternating rounds; the recurrent policies run at the paper's sizes (RNN 128, MLP [256, 256]).
 
-usage: python benchmarks/acting_speed.py [--env PendulumV-v0] [--steps 5000] [--rounds 3]
+usage: python benchmarks/speed/acting_speed.py [--env PendulumV-v0] [--steps 5000] [--rounds 3]
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Wrapper overhead of zoo_envs: env steps/s of each registered id vs the env it wraps.
 
-    nice python benchmarks/env_overhead.py --steps 1000 --rounds 7 --out overhead.md
+    nice python benchmarks/speed/env_overhead.py --steps 1000 --rounds 7 --out overhead.md
 
 Both sides step pre-sampled random actions (resetting at episode ends, so reset costs count);
 each round measures the base env and the wrapped one back to back (alternating which goes
@@ -30,7 +30,7 @@ from pathlib import Path
 import gymnasium as gym
 from gymnasium.envs.registration import EnvSpec
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
 import zoo_envs  # noqa: E402
 from zoo_envs.point import POINT_TASKS, PointTrial  # noqa: E402

@@ -4,7 +4,7 @@ The floor is each observation once in its dtype + the action + a float32 reward 
 Buffers are filled to capacity with episodes of a fixed length (the ring wraps around), then
 ``bytes_per_transition()`` is read; SB3's figure is its array bytes over its capacity.
 
-usage: python benchmarks/memory.py [--size 200000]
+usage: python benchmarks/speed/memory.py [--size 200000]
 """
 
 from __future__ import annotations
