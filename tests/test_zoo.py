@@ -17,6 +17,7 @@ import re
 import shutil
 import subprocess
 import sys
+import sysconfig
 import zipfile
 from pathlib import Path
 
@@ -131,8 +132,10 @@ print(json.dumps(dict(before=before, after=state, patched=em.ExperimentManager._
     found = python_json(code, tmp_path, hook=False)
     assert found["before"] == {"algos": [], "samplers": [], "env": False}
     assert {"rtd3", "rsac"} <= set(found["after"]["algos"]) and found["after"]["env"] and found["patched"]
-    # without site (-S) no .pth file runs at all: the package alone registers nothing
-    path = f"import sys, json, site; sys.path += site.getsitepackages() + [{str(ROOT)!r}]"
+    # without site (-S) no .pth file runs at all: the package alone registers nothing. The site-packages folders
+    # come from this process: under -S, site.getsitepackages() of a virtualenv's python names the base interpreter's
+    folders = [sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"], str(ROOT)]
+    path = f"import sys, json; sys.path += {folders!r}"
     code = f"{path}\n{_REGISTERED}\nprint(json.dumps(state))"
     assert python_json(code, tmp_path, flags=("-I", "-S")) == {"algos": [], "samplers": [], "env": False}
 
