@@ -20,6 +20,8 @@ from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNorm
 from toy_envs import CueEnv, cue_env, tiny
 
 from sb3_recurrent_offpolicy import HistoryWrapper, RecurrentSAC, RecurrentSACD, RecurrentTD3
+from sb3_recurrent_offpolicy.common.history import HistoryInputs
+from sb3_recurrent_offpolicy.common.recurrent import HistoryEncoder
 
 ALGOS = [RecurrentTD3, RecurrentSAC, RecurrentSACD]
 HISTORIES = ["o", "oa", "or", "oar", "oard"]
@@ -107,16 +109,18 @@ def test_rollout_state_resets_where_episodes_start():
     model = RecurrentSAC("MlpLstmPolicy", make_vec_env(CueEnv, n_envs=2), **tiny(learning_starts=12))
     model.learn(20)
     model._last_episode_starts = np.array([True, False])
-    before = [s.copy() for s in model._rollout_state]
+    before = model.policy._state_to_numpy(*model._rollout_state)
     model._sample_action(learning_starts=0, n_envs=2)
+    after = model.policy._state_to_numpy(*model._rollout_state)
+    # the rollout's tensor path gives the RNN state of the public predict() from the same state
     expected = model.policy.predict(model._last_obs, state=before, episode_start=np.array([True, False]))[1]
-    for got, want in zip(model._rollout_state[:-1], expected[:-1]):
+    for got, want in zip(after[:-1], expected[:-1]):
         np.testing.assert_allclose(got, want, rtol=1e-6)
     zero = model.policy.predict(model._last_obs[:1], state=None)[1]
-    np.testing.assert_allclose(model._rollout_state[0][:, :1], zero[0], rtol=1e-6)
+    np.testing.assert_allclose(after[0][:, :1], zero[0], rtol=1e-6)
     # a new learn() call resets the environments and the rollout state with them
     model.learn(4)
-    assert model._rollout_state is not None and model._rollout_state[0].shape == (1, 2, 16)
+    assert model._rollout_state is not None and model._rollout_state[0][0].shape == (2, 16)
 
 
 def test_truncation_bootstraps_and_termination_does_not():
@@ -362,3 +366,19 @@ def test_env_may_carry_more_history_columns_than_the_model_reads(tmp_path):
     assert for_d.actor.encoder.read_columns == [1]
     with pytest.raises(ValueError, match="needs the observation columns 'r'"):
         RecurrentTD3("MlpLstmPolicy", make_vec_env(CueEnv, n_envs=1), **tiny(policy_kwargs=dict(history_inputs="or")))
+
+
+@pytest.mark.parametrize("rnn_type", ["lstm", "gru"])
+def test_the_acting_cell_step_is_the_training_rnn(rnn_type):
+    """``HistoryEncoder.step`` (the cell kernel of acting) chained over a window gives ``forward``'s outputs."""
+    encoder = HistoryEncoder((3,), 2, HistoryInputs.parse("oar"), "r", rnn_type, hidden_size=8)
+    obs, prev_actions = th.randn(4, 6, 4), th.randn(4, 6, 2)
+    with th.no_grad():
+        sequence, final = encoder(obs, prev_actions)
+        zeros = th.zeros(4, 8)
+        hidden = (zeros, zeros) if rnn_type == "lstm" else zeros
+        for t in range(6):
+            out, hidden = encoder.step(obs[:, t], prev_actions[:, t], hidden)
+            th.testing.assert_close(out, sequence[:, t], rtol=1e-5, atol=1e-6)
+    for got, want in zip(hidden if rnn_type == "lstm" else (hidden,), final if rnn_type == "lstm" else (final,)):
+        th.testing.assert_close(got, want[0], rtol=1e-5, atol=1e-6)

@@ -53,3 +53,23 @@ def test_previous_actions_are_one_hot_and_zero_at_episode_start():
     assert th.all(batch.prev_actions[:, 1:].sum(-1) == 1.0)
     assert model.replay_buffer.actions.dtype == np.uint8  # a discrete action takes one byte
     assert model.target_entropy == 0.98 * math.log(2)
+
+
+def test_sampled_actions_follow_the_policy_distribution():
+    """The acting path's inverse-CDF draw samples pi(.|h): frequencies of 200k draws match the probabilities."""
+    from sb3_recurrent_offpolicy.common.recurrent import CategoricalActor
+
+    log_probs = th.log_softmax(th.tensor([0.1, 2.0, -1.0, 0.5, -3.0]), dim=-1)
+
+    class FixedActor(CategoricalActor):
+        def __init__(self) -> None:
+            th.nn.Module.__init__(self)
+
+        def log_probs(self, memory: th.Tensor, observations: th.Tensor) -> th.Tensor:
+            return log_probs.expand(*memory.shape[:-1], -1)
+
+    th.manual_seed(0)
+    draws = FixedActor().act(th.zeros(200_000, 1), th.zeros(0))
+    assert draws.shape == (200_000,) and draws.dtype == th.int64
+    th.testing.assert_close(th.bincount(draws, minlength=5) / 200_000, log_probs.exp(), atol=0.005, rtol=0)
+    assert FixedActor().act(th.zeros(3, 7, 1), th.zeros(0), deterministic=True).eq(1).all()  # the argmax, any batch shape

@@ -1,9 +1,12 @@
-"""Environment steps/s of ``learn()`` with ``gradient_steps=0``: recurrent policies vs SB3's TD3 MlpPolicy.
+"""Environment steps/s of ``learn()`` with ``gradient_steps=0``: the recurrent policies vs SB3's Markovian ones.
 
-Both act through their policy from the first step (``learning_starts=0``), on the same env, in
-alternating rounds; the recurrent policies run at the paper's sizes (RNN 128, MLP [256, 256]).
+Every model acts through its policy from the first step (``learning_starts=0``), in alternating
+rounds (one round runs each model once), so that a change of the machine's load hits all of them.
+Continuous actions (``--env``): RecurrentTD3 (LSTM, GRU) and RecurrentSAC with ``oar`` against SB3's
+TD3 ``MlpPolicy``; discrete actions (``--discrete-env``): RecurrentSACD against SB3's DQN
+``MlpPolicy``. The recurrent policies run at the paper's sizes (RNN 128, MLP [256, 256]).
 
-usage: python benchmarks/speed/acting_speed.py [--env PendulumV-v0] [--steps 5000] [--rounds 3]
+usage: python benchmarks/speed/acting_speed.py [--env PendulumV-v0] [--discrete-env CartPoleV-v0] [--steps 5000] [--rounds 3]
 """
 
 from __future__ import annotations
@@ -14,10 +17,10 @@ import time
 import gymnasium as gym
 import numpy as np
 import torch as th
-from stable_baselines3 import TD3
+from stable_baselines3 import DQN, TD3
 
 import zoo_envs  # noqa: F401
-from sb3_recurrent_offpolicy import RecurrentSAC, RecurrentTD3
+from sb3_recurrent_offpolicy import RecurrentSAC, RecurrentSACD, RecurrentTD3
 
 
 def rate(make_model, steps: int) -> float:
@@ -31,31 +34,38 @@ def rate(make_model, steps: int) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--env", default="PendulumV-v0")
+    parser.add_argument("--discrete-env", default="CartPoleV-v0")
     parser.add_argument("--steps", type=int, default=5000)
     parser.add_argument("--rounds", type=int, default=3)
     parser.add_argument("--threads", type=int, default=1)
     args = parser.parse_args()
     th.set_num_threads(args.threads)
     common = dict(learning_starts=0, gradient_steps=0, seed=0)
-    makers = {
-        "SB3 TD3 MlpPolicy": lambda: TD3("MlpPolicy", gym.make(args.env), **common),
-        "RecurrentTD3 MlpLstmPolicy": lambda: RecurrentTD3("MlpLstmPolicy", gym.make(args.env), **common),
-        "RecurrentTD3 MlpGruPolicy": lambda: RecurrentTD3("MlpGruPolicy", gym.make(args.env), **common),
-        "RecurrentSAC MlpLstmPolicy (oar)": lambda: RecurrentSAC(
-            "MlpLstmPolicy", gym.make(args.env), policy_kwargs=dict(history_inputs="oar"), **common
+    box, discrete = (lambda: gym.make(args.env)), (lambda: gym.make(args.discrete_env))
+    oar = dict(history_inputs="oar")
+    makers = {  # name -> (baseline of its row, model maker)
+        "SB3 TD3 MlpPolicy": (None, lambda: TD3("MlpPolicy", box(), **common)),
+        "RecurrentTD3 MlpLstmPolicy": ("SB3 TD3 MlpPolicy", lambda: RecurrentTD3("MlpLstmPolicy", box(), **common)),
+        "RecurrentTD3 MlpGruPolicy": ("SB3 TD3 MlpPolicy", lambda: RecurrentTD3("MlpGruPolicy", box(), **common)),
+        "RecurrentSAC MlpLstmPolicy (oar)": (
+            "SB3 TD3 MlpPolicy",
+            lambda: RecurrentSAC("MlpLstmPolicy", box(), policy_kwargs=oar, **common),
         ),
+        "SB3 DQN MlpPolicy": (None, lambda: DQN("MlpPolicy", discrete(), **common)),
+        "RecurrentSACD MlpLstmPolicy": ("SB3 DQN MlpPolicy", lambda: RecurrentSACD("MlpLstmPolicy", discrete(), **common)),
     }
     rates: dict[str, list[float]] = {name: [] for name in makers}
     for _ in range(args.rounds):
-        for name, make_model in makers.items():
+        for name, (_, make_model) in makers.items():
             rates[name].append(rate(make_model, args.steps))
-    base = float(np.median(rates["SB3 TD3 MlpPolicy"]))
-    print(f"env {args.env}, {args.steps} steps x {args.rounds} rounds, torch threads {th.get_num_threads()}")
-    print("| policy | env steps/s (median) | vs SB3 TD3 |")
-    print("|---|---|---|")
-    for name, values in rates.items():
-        med = float(np.median(values))
-        print(f"| {name} | {med:.0f} | {med / base:.2f} |")
+    print(f"{args.env} / {args.discrete_env}, {args.steps} steps x {args.rounds} rounds, torch threads {th.get_num_threads()}")
+    print("| policy | env | env steps/s (median) | vs baseline |")
+    print("|---|---|---|---|")
+    for name, (baseline, _) in makers.items():
+        med = float(np.median(rates[name]))
+        env = args.env if "TD3" in name or "RecurrentSAC " in name else args.discrete_env
+        ratio = f"{med / float(np.median(rates[baseline])):.2f} of {baseline}" if baseline else "1.00"
+        print(f"| {name} | {env} | {med:.0f} | {ratio} |")
 
 
 if __name__ == "__main__":

@@ -143,8 +143,12 @@ class HistoryWrapper(gym.Wrapper):
         )
 
     def _augment(self, obs: np.ndarray, reward: SupportsFloat, done_bit: bool) -> np.ndarray:
-        extra = [float(reward) if c == "r" else float(done_bit) for c in self.history_columns]
-        return np.concatenate([obs, np.asarray(extra, dtype=self.observation_space.dtype)])
+        augmented = np.empty(self.observation_space.shape, dtype=self.observation_space.dtype)  # once per step
+        start = len(augmented) - len(self.history_columns)
+        augmented[:start] = obs
+        for i, column in enumerate(self.history_columns, start=start):
+            augmented[i] = float(reward) if column == "r" else float(done_bit)
+        return augmented
 
     def reset(self, **kwargs: Any) -> tuple[np.ndarray, dict[str, Any]]:
         obs, info = self.env.reset(**kwargs)

@@ -24,7 +24,7 @@ from sb3_recurrent_offpolicy.common.buffers import SequenceReplayBuffer, check_c
 from sb3_recurrent_offpolicy.common.history import history_of, model_space, wrap_for_history
 from sb3_recurrent_offpolicy.common.policies import RecurrentOffPolicyPolicy, check_spaces
 from sb3_recurrent_offpolicy.common.recurrent import RecurrentNetwork
-from sb3_recurrent_offpolicy.common.type_aliases import PolicyState, SequenceBatch
+from sb3_recurrent_offpolicy.common.type_aliases import PolicyState, RNNHidden, SequenceBatch
 from sb3_recurrent_offpolicy.common.utils import NonFiniteLossError, check_td_lambda, lambda_returns, optimizer_step
 
 SelfRecurrentOffPolicyAlgorithm = TypeVar("SelfRecurrentOffPolicyAlgorithm", bound="RecurrentOffPolicyAlgorithm")
@@ -110,7 +110,8 @@ class RecurrentOffPolicyAlgorithm(OffPolicyAlgorithm):
         self.context_length = check_context_length(context_length)
         self.td_lambda = check_td_lambda(td_lambda)
         self.max_grad_norm = max_grad_norm
-        self._rollout_state: PolicyState | None = None
+        #: the rollout's RNN state (cell layout) and previous action per environment, as tensors
+        self._rollout_state: tuple[RNNHidden, th.Tensor] | None = None
         if env is not None and _init_setup_model:  # load() prepares its env from the saved history inputs
             env, policy_kwargs = self._wrap_new_env(env, policy_kwargs)
         super().__init__(
@@ -263,23 +264,23 @@ class RecurrentOffPolicyAlgorithm(OffPolicyAlgorithm):
         self, learning_starts: int, action_noise: ActionNoise | None = None, n_envs: int = 1
     ) -> tuple[np.ndarray, np.ndarray]:
         assert self._last_obs is not None, "self._last_obs was not set"
-        action, state = self.predict(
-            self._last_obs,  # type: ignore[arg-type]
-            state=self._rollout_state,
-            episode_start=self._last_episode_starts,
-            deterministic=False,
-        )
+        policy = self.policy
+        if self._rollout_state is None:
+            self._rollout_state = policy.initial_state(n_envs)
+        # the rollout state stays in tensors between steps: no conversion, no copy, one RNN cell step
+        obs = policy.obs_tensor(self._last_obs)  # type: ignore[arg-type]
+        actions, hidden = policy.act(obs, *self._rollout_state, self._last_episode_starts, deterministic=False)
         box = isinstance(self.action_space, spaces.Box)
         if self.num_timesteps < learning_starts:
             action = np.array([self.action_space.sample() for _ in range(n_envs)])
-            buffer_action = self.policy.scale_action(action) if box else action
-        else:  # the buffer stores Box actions in [-1, 1]: the policy's is the state's last entry
-            buffer_action = state[-1] if box else action
+            buffer_action = policy.scale_action(action) if box else action
+        else:  # the buffer stores Box actions in [-1, 1], as the actor gives them
+            buffer_action = actions.cpu().numpy()
         if box and action_noise is not None:
             buffer_action = np.clip(buffer_action + action_noise(), -1, 1)
         # the next step's "previous action" is the action taken, as the replay buffer stores it
-        self._rollout_state = (*state[:-1], self.policy.action_vector(buffer_action))
-        return self.policy.to_env_action(buffer_action), buffer_action
+        self._rollout_state = (hidden, policy.action_tensor(buffer_action))
+        return policy.to_env_action(buffer_action), buffer_action
 
     def _store_transition(
         self,

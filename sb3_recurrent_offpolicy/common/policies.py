@@ -56,13 +56,13 @@ def check_spaces(
 
 
 def reset_state(hidden: RNNHidden, prev_action: th.Tensor, episode_start: th.Tensor) -> tuple[RNNHidden, th.Tensor]:
-    """Zero the RNN state and previous action of the environments whose episode starts (new tensors)."""
-    keep = 1.0 - episode_start.float()
-    if isinstance(hidden, tuple):
-        hidden = tuple(h * keep[None, :, None] for h in hidden)
-    else:
-        hidden = hidden * keep[None, :, None]
-    return hidden, prev_action * keep[:, None]
+    """Zero the RNN state and previous action of the environments whose episode starts (new tensors).
+
+    ``hidden`` is in the cell layout (``(n_envs, hidden)`` tensors), ``episode_start`` ``(n_envs,)``.
+    """
+    keep = (~episode_start.bool()).to(prev_action.dtype)[:, None]
+    hidden = tuple(h * keep for h in hidden) if isinstance(hidden, tuple) else hidden * keep
+    return hidden, prev_action * keep
 
 
 class RecurrentOffPolicyPolicy(BasePolicy):
@@ -236,13 +236,25 @@ class RecurrentOffPolicyPolicy(BasePolicy):
         self.training = mode
 
     # ------------------------------------------------------------------------------ acting
+    @property
+    def device(self) -> th.device:
+        """The parameters' device, found once (SB3's property walks the module tree at every call: every env step)."""
+        if getattr(self, "_device_cache", None) is None:
+            self._device_cache = super().device
+        return self._device_cache
+
+    def _apply(self, fn, *args, **kwargs):  # .to(), .cuda(), ...: the device may change
+        self._device_cache = None
+        return super()._apply(fn, *args, **kwargs)
+
     def initial_state(self, n_envs: int) -> tuple[RNNHidden, th.Tensor]:
-        """Zero RNN state and previous action for ``n_envs`` environments."""
-        zeros = th.zeros(1, n_envs, self.rnn_hidden_size, device=self.device)
+        """Zero RNN state (cell layout: ``(n_envs, hidden)`` tensors) and previous action for ``n_envs`` environments."""
+        zeros = th.zeros(n_envs, self.rnn_hidden_size, device=self.device)
         hidden: RNNHidden = (zeros, zeros.clone()) if self.rnn_type == "lstm" else zeros
         return hidden, th.zeros(n_envs, self.action_dim, device=self.device)
 
     def _state_from_numpy(self, state: PolicyState, n_envs: int) -> tuple[RNNHidden, th.Tensor]:
+        """``predict``'s state arrays (each RNN array ``(1, n_envs, hidden)``) as tensors in the cell layout."""
         n_arrays = 3 if self.rnn_type == "lstm" else 2
         expected = [(1, n_envs, self.rnn_hidden_size)] * (n_arrays - 1) + [(n_envs, self.action_dim)]
         if not isinstance(state, (tuple, list)) or [np.shape(s) for s in state] != expected:
@@ -253,8 +265,38 @@ class RecurrentOffPolicyPolicy(BasePolicy):
                 "returned by the previous predict() call."
             )
         tensors = [th.as_tensor(np.asarray(s), dtype=th.float32, device=self.device) for s in state]
-        hidden: RNNHidden = (tensors[0], tensors[1]) if self.rnn_type == "lstm" else tensors[0]
-        return hidden, tensors[-1]
+        rnn = [t.reshape(n_envs, self.rnn_hidden_size) for t in tensors[:-1]]
+        return (rnn[0], rnn[1]) if self.rnn_type == "lstm" else rnn[0], tensors[-1]
+
+    @staticmethod
+    def _state_to_numpy(hidden: RNNHidden, prev_action: th.Tensor) -> PolicyState:
+        """The cell-layout state as ``predict`` returns it: RNN arrays ``(1, n_envs, hidden)``, then the previous action."""
+        rnn = hidden if isinstance(hidden, tuple) else (hidden,)
+        return (*(h[None].cpu().numpy() for h in rnn), prev_action.cpu().numpy())
+
+    def obs_tensor(self, observation: np.ndarray) -> th.Tensor:
+        """A batch of observations ``(n_envs, ...)`` as a float tensor (the rollout's fast path: no copy on a CPU)."""
+        if len(self.observation_space.shape) > 1:  # images: SB3's checks and transposition
+            return self.obs_to_tensor(observation)[0].float()
+        return th.as_tensor(observation, device=self.device).float()
+
+    def act(
+        self,
+        obs: th.Tensor,
+        hidden: RNNHidden,
+        prev_action: th.Tensor,
+        episode_start: np.ndarray | None,
+        deterministic: bool,
+    ) -> tuple[th.Tensor, RNNHidden]:
+        """Actions ``(n_envs, ...)`` and the next RNN state, resetting the state where ``episode_start`` is True.
+
+        The one acting step behind ``predict`` and the rollouts of ``learn``; the given tensors are not modified.
+        """
+        if episode_start is not None and episode_start.any():
+            starts = th.as_tensor(episode_start, device=self.device)
+            hidden, prev_action = reset_state(hidden, prev_action, starts)
+        with th.no_grad():
+            return self.step(obs, hidden, prev_action, deterministic)
 
     def _check_observation(self, observation: np.ndarray) -> None:
         if len(self.observation_space.shape) > 1:  # images: SB3's obs_to_tensor checks (and transposes) them
@@ -274,9 +316,9 @@ class RecurrentOffPolicyPolicy(BasePolicy):
     def step(
         self, obs: PyTorchObs, hidden: RNNHidden, prev_action: th.Tensor, deterministic: bool
     ) -> tuple[th.Tensor, RNNHidden]:
-        """One acting step for a batch of environments: O(1) work, one RNN step."""
-        memory, hidden = self.actor.encoder(obs[:, None], prev_action[:, None], hidden)
-        return self.actor.act(memory[:, 0], obs, deterministic=deterministic), hidden
+        """One acting step for a batch of environments: O(1) work, one RNN cell step (cell-layout state)."""
+        memory, hidden = self.actor.encoder.step(obs, prev_action, hidden)
+        return self.actor.act(memory, obs, deterministic=deterministic), hidden
 
     def predict(  # type: ignore[override]
         self,
@@ -304,26 +346,34 @@ class RecurrentOffPolicyPolicy(BasePolicy):
                     f"episode_start has {np.size(episode_start)} value(s) but the observation holds {n_envs} environment(s): "
                     f"pass one boolean per environment, shape ({n_envs},) (True where an episode starts)."
                 )
-            starts = th.as_tensor(np.asarray(episode_start, dtype=np.float32).reshape(n_envs), device=self.device)
-            hidden, prev_action = reset_state(hidden, prev_action, starts)
-        with th.no_grad():
-            actions, hidden = self.step(obs_tensor.float(), hidden, prev_action, deterministic)
+            episode_start = np.asarray(episode_start, dtype=bool).reshape(n_envs)
+        actions, hidden = self.act(obs_tensor.float(), hidden, prev_action, episode_start, deterministic)
         buffer_actions = actions.cpu().numpy()
-        hidden_arrays = tuple(h.cpu().numpy() for h in (hidden if isinstance(hidden, tuple) else (hidden,)))
         env_actions = self.to_env_action(buffer_actions)
-        return (env_actions if vectorized else env_actions[0]), (*hidden_arrays, self.action_vector(buffer_actions))
+        next_state = self._state_to_numpy(hidden, self.action_tensor(buffer_actions))
+        return (env_actions if vectorized else env_actions[0]), next_state
 
     def to_env_action(self, buffer_actions: np.ndarray) -> np.ndarray:
-        """Actions as the env takes them, from actions as the buffer stores them (in [-1, 1] for a Box)."""
+        """Actions as the env takes them, from actions as the buffer stores them (in [-1, 1] for a Box).
+
+        SB3's ``unscale_action`` with the bounds read once (it reads them from the space at every call).
+        """
         if isinstance(self.action_space, spaces.Box):
-            return self.unscale_action(buffer_actions).reshape((-1, *self.action_space.shape))
+            if getattr(self, "_action_bounds", None) is None:
+                self._action_bounds = (self.action_space.low, self.action_space.high - self.action_space.low)
+            low, width = self._action_bounds
+            return (low + (0.5 * (buffer_actions + 1.0) * width)).reshape((-1, *self.action_space.shape))
         return buffer_actions.reshape(-1)
 
-    def action_vector(self, buffer_actions: np.ndarray) -> np.ndarray:
-        """The previous-action input the encoder reads: the action itself, or a one-hot of a discrete action."""
+    def action_tensor(self, buffer_actions: np.ndarray) -> th.Tensor:
+        """The previous-action input the encoder reads, ``(n_envs, action_dim)``: the action, or a discrete one as one-hot."""
         if isinstance(self.action_space, spaces.Discrete):
-            return one_hot(np.reshape(buffer_actions, -1), self.action_dim)
-        return np.asarray(buffer_actions, dtype=np.float32)
+            return th.as_tensor(one_hot(np.reshape(buffer_actions, -1), self.action_dim), device=self.device)
+        return th.as_tensor(buffer_actions, dtype=th.float32, device=self.device).reshape(-1, self.action_dim)
+
+    def action_vector(self, buffer_actions: np.ndarray) -> np.ndarray:
+        """:meth:`action_tensor` as an array (the last entry of ``predict``'s state)."""
+        return self.action_tensor(buffer_actions).cpu().numpy()
 
     def _predict(self, observation: PyTorchObs, deterministic: bool = False) -> th.Tensor:
         """Stateless action from a zero state (SB3's interface; use ``predict`` with ``state`` to act)."""

@@ -142,10 +142,8 @@ class HistoryEncoder(nn.Module):
             else:
                 nn.init.zeros_(param)
 
-    def forward(
-        self, observations: th.Tensor, prev_actions: th.Tensor, hidden: RNNHidden | None = None
-    ) -> tuple[th.Tensor, RNNHidden]:
-        """RNN outputs ``(B, T, hidden)`` and the final hidden state, from a zero state if ``hidden`` is None."""
+    def embed(self, observations: th.Tensor, prev_actions: th.Tensor) -> th.Tensor:
+        """The RNN input ``[relu(W_o o_t), relu(W_a a_{t-1}), relu(W_r [r_{t-1}, d_{t-1}])]`` (the parts it reads)."""
         obs, columns = split_history_columns(observations, self.n_columns)
         embeddings = [F.relu(self.obs_embed(self.obs_features(obs)))]
         if self.action_embed is not None:
@@ -154,7 +152,28 @@ class HistoryEncoder(nn.Module):
             if len(self.read_columns) < self.n_columns:
                 columns = columns[..., self.read_columns]
             embeddings.append(F.relu(self.reward_embed(columns)))
-        return self.rnn(th.cat(embeddings, dim=-1), hidden)
+        return th.cat(embeddings, dim=-1)
+
+    def forward(
+        self, observations: th.Tensor, prev_actions: th.Tensor, hidden: RNNHidden | None = None
+    ) -> tuple[th.Tensor, RNNHidden]:
+        """RNN outputs ``(B, T, hidden)`` and the final hidden state, from a zero state if ``hidden`` is None."""
+        return self.rnn(self.embed(observations, prev_actions), hidden)
+
+    def step(self, observations: th.Tensor, prev_actions: th.Tensor, hidden: RNNHidden) -> tuple[th.Tensor, RNNHidden]:
+        """One step for a batch ``(B, ...)``: the output ``h_t`` ``(B, hidden)`` and the new state.
+
+        The acting path. It runs the RNN's own weights through the single-step cell kernel
+        (``torch.lstm_cell`` / ``torch.gru_cell``), which skips the sequence machinery of
+        ``nn.LSTM``/``nn.GRU`` (several times faster for one step). ``hidden`` is ``h`` or
+        ``(h, c)``, each ``(B, hidden)``: the cell layout, without the RNN's layer axis.
+        """
+        x, rnn = self.embed(observations, prev_actions), self.rnn
+        if self.rnn_type == "lstm":
+            h, c = th.lstm_cell(x, hidden, rnn.weight_ih_l0, rnn.weight_hh_l0, rnn.bias_ih_l0, rnn.bias_hh_l0)
+            return h, (h, c)
+        h = th.gru_cell(x, hidden, rnn.weight_ih_l0, rnn.weight_hh_l0, rnn.bias_ih_l0, rnn.bias_hh_l0)
+        return h, h
 
 
 class RecurrentNetwork(nn.Module):
@@ -287,7 +306,11 @@ class CategoricalActor(RecurrentNetwork):
         log_probs = self.log_probs(memory, observations)
         if deterministic:
             return log_probs.argmax(dim=-1)
-        return th.distributions.Categorical(logits=log_probs).sample()
+        # a draw by the inverse of the cumulative distribution: exact, and one tenth of the cost of building a
+        # Categorical and sampling it (torch.multinomial), which dominated the acting step
+        cdf = log_probs.exp().cumsum(dim=-1)
+        uniform = th.rand_like(cdf[..., :1]) * cdf[..., -1:]
+        return th.searchsorted(cdf, uniform, right=True).squeeze(-1).clamp_(max=log_probs.shape[-1] - 1)
 
 
 class DiscreteCritic(RecurrentNetwork):

@@ -5,7 +5,8 @@ from typing import NamedTuple
 import numpy as np
 import torch as th
 
-#: Hidden state of one RNN: ``h`` for a GRU, ``(h, c)`` for an LSTM, each ``(1, batch, hidden)``.
+#: Hidden state of one RNN: ``h`` for a GRU, ``(h, c)`` for an LSTM, each ``(1, batch, hidden)`` as ``nn.LSTM`` takes
+#: it, or ``(batch, hidden)`` in the cell layout of the acting path (``HistoryEncoder.step``).
 RNNHidden = th.Tensor | tuple[th.Tensor, th.Tensor]
 
 #: What ``predict`` takes and returns as ``state``: the RNN arrays (``(h,)`` or ``(h, c)``, each
