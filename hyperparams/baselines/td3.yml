@@ -1,7 +1,8 @@
 # SB3's TD3 (`--algo td3`) on this package's occlusion ids: the Markovian baseline (on -P/-V, which hide part of
 # the state) and the oracle (on the Oracle ids, which observe all of it). rl-zoo3's td3.yml has no entry for
-# these ids; each entry here is rl-zoo3's own tuned PyBullet setting (rl-zoo3 2.9 hyperparams/td3.yml,
-# `pybullet-defaults`, used for HopperBulletEnv-v0 and the other PyBullet locomotion envs), unchanged.
+# these ids; each PyBullet entry here is rl-zoo3's own tuned PyBullet setting (rl-zoo3 2.9 hyperparams/td3.yml,
+# `pybullet-defaults`, used for HopperBulletEnv-v0 and the other PyBullet locomotion envs), unchanged; the
+# Pendulum entries at the end are the CPU-sized baseline of docs/benchmarks.md.
 # Use: python -m rl_zoo3.train --algo td3 --env HopperOracle-v0 --conf-file hyperparams/baselines/td3.yml
 
 pybullet: &pybullet
@@ -30,3 +31,23 @@ CheetahV-v0: *pybullet
 AntOracle-v0: *pybullet
 AntP-v0: *pybullet
 AntV-v0: *pybullet
+
+# ---- Pendulum (sanity task sized for a CPU, horizon 200): not rl-zoo3's tuned Pendulum-v1 setting but the
+# Markovian baseline and oracle of docs/benchmarks.md (benchmarks/learning/pendulum.yml): the sizes, gamma, learning
+# rate and warm-up of the recurrent agents' entries (hyperparams/rtd3.yml), MLP [64, 64], batch 256, Gaussian
+# noise 0.1, no policy delay; the budgets of the runs there (the oracle also at 30k, in the sweep file).
+PendulumV-v0: &pendulum
+  n_timesteps: 15000
+  policy: MlpPolicy
+  learning_rate: 0.0003
+  gamma: 0.9
+  batch_size: 256
+  learning_starts: 1000
+  policy_kwargs: "dict(net_arch=[64, 64])"
+  policy_delay: 1
+  noise_type: normal
+  noise_std: 0.1
+PendulumP-v0:
+  <<: *pendulum
+  n_timesteps: 10000
+PendulumOracle-v0: *pendulum
