@@ -3,8 +3,8 @@
 #
 # Status of the entries
 # - Verified by runs on this machine's CPU (docs/benchmarks.md): PendulumV-v0 as typed through rl-zoo3
-#   (python -m rl_zoo3.train --algo rsac --env PendulumV-v0 -n 20000, = this entry's budget; benchmarks/zoo_run.sh):
-#   see docs/benchmarks.md for the 3 seeds; the same settings through benchmarks/learning.py at 15k steps gave
+#   (python -m rl_zoo3.train --algo rsac --env PendulumV-v0 -n 20000, = this entry's budget; benchmarks/learning/results/pendulum/):
+#   see docs/benchmarks.md for the 3 seeds; the same settings at 15k steps (its rsac_15k cells) gave
 #   0.88 +- 0.11. PendulumP-v0 shares the entry and was run with -n 10000 (3 seeds). PendulumOracle-v0 shares it
 #   too, not run with it here.
 # - Every other entry carries the paper's settings UNVERIFIED here (days of CPU per run). The paper's best

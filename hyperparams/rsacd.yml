@@ -1,7 +1,7 @@
 # RecurrentSACD (SAC-Discrete, `--algo rsacd`) for rl-zoo3: the discrete-action env ids of zoo_envs, and `default`.
 # rl-zoo3 lists `rsacd` only once sb3_recurrent_offpolicy.rsacd (class RecurrentSACD) exists.
 #
-# Status: CartPoleV-v0 verified by runs here, as typed through rl-zoo3 (benchmarks/zoo_run.sh): solved (mean
+# Status: CartPoleV-v0 verified by runs here, as typed through rl-zoo3 (benchmarks/learning/results/discrete/): solved (mean
 # deterministic return 200, the horizon) from 4k env steps on (docs/benchmarks.md has every seed run).
 # CartPoleP-v0 / CartPoleOracle-v0 share the entry, not run here. Everything else UNVERIFIED here;
 # tests/test_zoo.py builds a model from every entry.
@@ -15,7 +15,7 @@
 #   sacd-lstm-max-o (whole-episode context, observations only), CNN embedders (CnnLstmPolicy), RNN 128,
 #   MLP [128, 128], batch 32, gamma 0.99, FIXED temperature 0.1, Delayed-Catch 2.5M / Key-to-Door 4M env steps
 #   (the paper's result budgets), ratio 1/4 (5M env steps : 1.25M gradient steps in its table).
-#   What was measured here is the CPU-sized variant in benchmarks/learning.py (CREDIT: MlpLstmPolicy, RNN 64,
+#   What was measured here is the CPU-sized variant of benchmarks/learning/discrete.yml (MlpLstmPolicy, RNN 64,
 #   MLP [64, 64], learning rate 1e-3, on the short versions): Key-to-Door with distractor_steps=10 solved at
 #   ratio 1; Delayed-Catch with runs=5 at this file's ratio 1/4 (temperature 0.03, tau 0.01) solved: 5.00 +- 0.00
 #   of 5 on 3 seeds over 160k-200k env steps (3.89 +- 0.93 at 100k). docs/benchmarks.md has the commands and curves.

@@ -2,7 +2,7 @@
 # The CartPole ids have discrete actions: they are in rsacd.yml.
 #
 # Status of the entries
-# - Verified by runs on this machine's CPU, as typed through rl-zoo3 (benchmarks/zoo_run.sh, docs/benchmarks.md):
+# - Verified by runs on this machine's CPU, as typed through rl-zoo3 (benchmarks/learning/results/pendulum/, docs/benchmarks.md):
 #   PendulumV-v0 (30k steps): normalised score 0.93 +- 0.12 over 3 seeds (0.76, 1.03, 1.00; 0.90 against the
 #   15k-step oracle); PendulumP-v0 shares the entry and was run with -n 10000 (3 seeds, see docs/benchmarks.md).
 #   PendulumOracle-v0 shares it too, not run with it here.
