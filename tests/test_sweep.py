@@ -274,8 +274,26 @@ def test_a_sweep_file_of_several_grids_with_a_file_per_algorithm():
         ],
     }
     cells = cells_from_spec(spec)
-    assert [c.name for c in cells] == ["rtd3_HopperV-v0_s0", "rtd3_HopperV-v0_s1", "td3_HopperV-v0_s0", "td3_HopperOracle-v0_s0"]
+    assert [c.name for c in cells] == [
+        "rtd3_HopperV-v0_s0",
+        "rtd3_HopperV-v0_s1",
+        "td3_HopperV-v0_s0",
+        "td3_HopperOracle-v0_s0",
+    ]
     assert cells[0].conf_file is None and cells[0].params == {"context_length": "32"} and cells[0].n_timesteps == 1000
     assert cells[2].conf_file == "baselines/td3.yml" and cells[2].n_timesteps == 500 and cells[2].params == {}
     with pytest.raises(ValueError, match="twice"):
         cells_from_spec({**spec, "grids": spec["grids"] + spec["grids"][:1]})
+
+
+@pytest.mark.parametrize("name", ["pendulum", "pendulum_rtd3_ctx16", "pendulum_oa", "discrete", "credit_ratio4"])
+def test_each_committed_result_is_a_cell_of_its_sweep_file(name):
+    """Rerunning a benchmark sweep file over (a copy of) its results folder would skip every committed cell."""
+    root = Path(__file__).resolve().parents[1] / "benchmarks" / "learning"
+    cells = {cell.name: cell for cell in cells_from_spec(yaml.safe_load((root / f"{name}.yml").read_text()))}
+    results = sorted(p for p in (root / "results" / name).iterdir() if p.is_dir())
+    assert results and {p.name for p in results} <= set(cells)
+    for folder in results:
+        recorded = Cell.from_json(json.loads((folder / "cell.json").read_text()))
+        assert recorded.same_training(cells[folder.name]), folder.name
+        assert json.loads((folder / "status.json").read_text())["state"] == "done"

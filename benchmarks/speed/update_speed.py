@@ -1,7 +1,9 @@
-"""Updates/s of RecurrentTD3.train and RecurrentSAC.train at the paper's sizes, against the floor script.
+"""Updates/s of RecurrentTD3.train and RecurrentSAC.train at the paper's sizes, against a reference update.
 
-The floor (``../shared/bench/floor_rtd3.py``, a hand-fused PyTorch recurrent TD3 update) runs in a
-subprocess, alternating with the project's measurements in the same run, so both see the same machine.
+The reference is ``reference_update.py`` beside this script (a plain PyTorch recurrent TD3 update at
+the same sizes); ``--floor PATH`` takes any other script with its command line and its
+``updates_per_s=`` output instead. It runs in a subprocess, alternating with the project's
+measurements in the same run, so that both see the same machine.
 
 usage: python benchmarks/speed/update_speed.py [--steps 20] [--rounds 3] [--batch 64] [--len 64] [--threads 1] [--floor PATH]
 """
@@ -14,6 +16,7 @@ import re
 import subprocess
 import sys
 import time
+import warnings
 
 import numpy as np
 import torch as th
@@ -23,7 +26,7 @@ from common import RandomWalkEnv  # noqa: E402
 
 from sb3_recurrent_offpolicy import RecurrentSAC, RecurrentTD3  # noqa: E402
 
-FLOOR = os.path.join(os.path.dirname(__file__), "..", "..", "..", "shared", "bench", "floor_rtd3.py")
+REFERENCE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "reference_update.py")
 
 
 def project_rate(algo: str, rnn: str, batch: int, length: int, steps: int, device: str, policy_delay: int) -> float:
@@ -42,7 +45,9 @@ def project_rate(algo: str, rnn: str, batch: int, length: int, steps: int, devic
         seed=0,
         **kwargs,
     )
-    model.learn(3000)  # fills the buffer with random steps, no update yet
+    with warnings.catch_warnings():  # learn() warns that no update is taken: none is wanted here
+        warnings.simplefilter("ignore", UserWarning)
+        model.learn(3000)  # fills the buffer with random steps, no update yet
     model.train(gradient_steps=3, batch_size=batch)  # warm-up
     if device != "cpu":
         th.cuda.synchronize()
@@ -70,7 +75,7 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=3)
     parser.add_argument("--batch", type=int, default=64)
     parser.add_argument("--len", type=int, default=64)
-    parser.add_argument("--floor", default=FLOOR)
+    parser.add_argument("--floor", default=REFERENCE, help="the reference update script (default: reference_update.py)")
     parser.add_argument("--device", default="cpu")
     parser.add_argument("--rnn", nargs="+", default=["lstm", "gru"])
     parser.add_argument("--threads", type=int, default=0, help="torch threads of both (0: torch's default)")

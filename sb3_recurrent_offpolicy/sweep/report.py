@@ -147,6 +147,11 @@ def _oracle_return(rows: Sequence[Row], budget: int, group: str | None) -> tuple
     return float(best.finals.mean()), best.group
 
 
+def _fmt_return(value: float) -> str:
+    """One decimal, two for returns under 10 in size (the credit-assignment tasks score 0 to 5)."""
+    return f"{value:.2f}" if abs(value) < 10 else f"{value:.1f}"
+
+
 def _fmt_steps(steps: float) -> str:
     return f"{steps / 1e6:g}M" if steps >= 1e6 else f"{steps / 1e3:g}k"
 
@@ -170,8 +175,13 @@ def env_table(env: str, rows: Sequence[Row], oracle: tuple[list[Row], str | None
     lines = [f"| {' | '.join(head)} |", f"|{'---|' * len(head)}"]
     for row in rows:
         finals = row.finals
-        cells = [row.group, str(len(row.runs)), _fmt_steps(row.budget), f"{finals.mean():.1f} ± {finals.std():.1f}"]
-        cells.append(", ".join(f"{value:.1f}" for value in finals))
+        cells = [
+            row.group,
+            str(len(row.runs)),
+            _fmt_steps(row.budget),
+            f"{_fmt_return(finals.mean())} ± {_fmt_return(finals.std())}",
+        ]
+        cells.append(", ".join(_fmt_return(value) for value in finals))
         if "final success" in head:
             rates = [run.final(run.successes) for run in row.runs if run.successes is not None]
             cells.append(f"{np.mean(rates):.2f} ± {np.std(rates):.2f}" if rates else "")
@@ -186,7 +196,7 @@ def env_table(env: str, rows: Sequence[Row], oracle: tuple[list[Row], str | None
                 cells += [
                     f"{norm.mean():.2f} ± {norm.std():.2f}",
                     ", ".join(f"{n:.2f}" for n in norm),
-                    f"{name} {r_oracle:.1f}",
+                    f"{name} {_fmt_return(r_oracle)}",
                 ]
         if target is not None:
             reached = [run.first_reaching(target) for run in row.runs]
@@ -200,6 +210,7 @@ def env_table(env: str, rows: Sequence[Row], oracle: tuple[list[Row], str | None
 def plot_env(env: str, rows: Sequence[Row], path: Path, r_random: float | None) -> None:
     """Learning curves of one env: per row the mean over seeds and a band of one standard deviation."""
     import matplotlib
+    import matplotlib.ticker
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -216,6 +227,7 @@ def plot_env(env: str, rows: Sequence[Row], path: Path, r_random: float | None) 
         ax.axhline(r_random, color="grey", ls=":", label="random actions")
     episodes = rows[0].runs[0].cell.eval_episodes
     ax.set(title=env, xlabel="env steps", ylabel=f"deterministic evaluation return ({episodes} episodes)")
+    ax.xaxis.set_major_formatter(matplotlib.ticker.FuncFormatter(lambda steps, _: _fmt_steps(steps) if steps else "0"))
     ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
