@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import os
 import signal
 import subprocess
 import sys
@@ -158,9 +157,9 @@ def _spec(tmp_path: Path) -> Path:
 
 
 def test_a_killed_sweep_resumes_without_retraining_finished_cells(tmp_path):
-    """A 2 x 2 sweep on a local Ray of 2 CPUs, interrupted (Ctrl-C) once a short cell finished and a long one checkpointed."""
+    """A 2 x 2 sweep on a local Ray of 2 CPUs, stopped (SIGTERM) once a short cell finished and a long one checkpointed."""
     out, run = tmp_path / "sw", ["run", "--spec", str(_spec(tmp_path)), "--out", "sw", "--num-cpus", "2", "--no-progress"]
-    first = sweep(*run, cwd=tmp_path, start_new_session=True)
+    first = sweep(*run, cwd=tmp_path)
     names = [f"{algo}_PendulumV-v0_{variant}_s0" for algo in ("rtd3", "rsac") for variant in ("short", "long")]
     deadline, interrupted = time.time() + 240, None
     while time.time() < deadline and first.poll() is None:
@@ -168,7 +167,7 @@ def test_a_killed_sweep_resumes_without_retraining_finished_cells(tmp_path):
         partial = [n for n in names if n not in done and (out / n / "checkpoint.json").is_file()]
         if done and partial:
             interrupted = partial[0]
-            os.killpg(first.pid, signal.SIGINT)
+            first.send_signal(signal.SIGTERM)  # what a scheduler (or `kill`) sends; Ctrl-C takes the same path
             break
         time.sleep(0.2)
     output = first.communicate(timeout=120)[0]

@@ -14,6 +14,7 @@ import argparse
 import contextlib
 import io
 import os
+import signal
 import sys
 import tempfile
 from collections.abc import Sequence
@@ -108,6 +109,22 @@ def _start_ray(address: str | None, num_cpus: int | None) -> bool:
     return True
 
 
+def _interrupt(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt(signal.Signals(signum).name)
+
+
+def _stop_on_signals() -> dict[int, Any]:
+    """Make SIGTERM (a scheduler's stop, ``kill``) end the sweep as Ctrl-C does: cleanly, with Ray shut down.
+
+    Installed after ``ray.init``, which sets a SIGTERM handler of its own. SIGINT too where it is
+    ignored (a background job of a non-interactive shell). Returns the handlers it replaced.
+    """
+    previous = {signal.SIGTERM: signal.signal(signal.SIGTERM, _interrupt)}
+    if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+        previous[signal.SIGINT] = signal.signal(signal.SIGINT, _interrupt)
+    return previous
+
+
 def _check_resources(cpus_per_run: float, gpus_per_run: float) -> None:
     import ray
 
@@ -158,6 +175,7 @@ def run_sweep(
     import ray
 
     started = _start_ray(address, num_cpus)
+    previous = _stop_on_signals()
     try:
         _check_resources(cpus_per_run, gpus_per_run)
         done_steps = {f.cell.name: int(f.checkpoint.get("num_timesteps", 0)) for f in folders}
@@ -179,6 +197,8 @@ def run_sweep(
         print(f"\ninterrupted: rerun the same command to resume each cell from its last checkpoint (under {out})")
         raise
     finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
         if started:
             ray.shutdown()
     failed = [name for name, status in statuses.items() if status.get("state") != "done"]
