@@ -161,3 +161,23 @@ CheetahGeneralizeR-v0: *generalize
 CheetahGeneralizeROracle-v0: *generalize
 CheetahGeneralizeE-v0: *generalize
 CheetahGeneralizeEOracle-v0: *generalize
+
+# rl-zoo3's own POMDP ids (rl-zoo3's MaskVelocityWrapper zeroes the velocities), the head-to-head with sb3-contrib's
+# RecurrentPPO (`--algo ppo_lstm`, whose rl-zoo3 entries cover these ids). Each budget is a quarter of ppo_lstm's.
+# PendulumNoVel-v1 keeps cos and sin of the angle, as PendulumP-v0 does: the PendulumV/P entry, 25k steps.
+# Verified by runs (benchmarks/learning/novel.yml, docs/benchmarks.md): PendulumNoVel-v1. The others UNVERIFIED.
+PendulumNoVel-v1:
+  <<: *pendulum
+  n_timesteps: 25000
+MountainCarContinuousNoVel-v0: &novel_cpu
+  <<: *default
+  n_timesteps: 75000
+  policy: MlpLstmPolicy
+  policy_kwargs: "dict(history_inputs='oar', rnn_hidden_size=64, net_arch=[64, 64])"
+  context_length: 32
+  learning_starts: 10000
+  batch_size: 32
+  env_wrapper: *wrap_oar
+LunarLanderContinuousNoVel-v3:
+  <<: *novel_cpu
+  n_timesteps: !!float 1.25e6

@@ -66,3 +66,23 @@ DelayedCatch-v0: &credit
 KeyToDoor-v0:
   <<: *credit
   n_timesteps: !!float 4e6
+
+# rl-zoo3's own POMDP ids (rl-zoo3's MaskVelocityWrapper zeroes the velocities), the head-to-head with sb3-contrib's
+# RecurrentPPO (`--algo ppo_lstm`). Each budget is a quarter of ppo_lstm's.
+# CartPoleNoVel-v1 (positions only, horizon 500): the CartPole-V/P entry, 25k steps.
+# Verified by runs (benchmarks/learning/novel.yml, docs/benchmarks.md): CartPoleNoVel-v1. The others UNVERIFIED.
+CartPoleNoVel-v1:
+  <<: *cartpole
+  n_timesteps: 25000
+MountainCarNoVel-v0: &novel_cpu
+  <<: *default
+  n_timesteps: 250000
+  policy_kwargs: "dict(history_inputs='oar', rnn_hidden_size=64, net_arch=[64, 64])"
+  context_length: 32
+  learning_starts: 10000
+  env_wrapper:
+    - sb3_recurrent_offpolicy.common.history.HistoryWrapper:
+        history_inputs: oar
+LunarLanderNoVel-v3:
+  <<: *novel_cpu
+  n_timesteps: !!float 1.25e6

@@ -180,3 +180,27 @@ CheetahGeneralizeR-v0: *generalize
 CheetahGeneralizeROracle-v0: *generalize
 CheetahGeneralizeE-v0: *generalize
 CheetahGeneralizeEOracle-v0: *generalize
+
+# rl-zoo3's own POMDP ids (rl-zoo3's MaskVelocityWrapper zeroes the velocities), the head-to-head with sb3-contrib's
+# RecurrentPPO (`--algo ppo_lstm`). Each budget is a quarter of ppo_lstm's. UNVERIFIED here but for what
+# docs/benchmarks.md reports (RecurrentSAC is this package's measured agent on PendulumNoVel-v1, see rsac.yml).
+PendulumNoVel-v1:
+  <<: *pendulum
+  n_timesteps: 25000
+MountainCarContinuousNoVel-v0: &novel_cpu
+  <<: *default
+  n_timesteps: 75000
+  policy: MlpLstmPolicy
+  policy_kwargs: "dict(history_inputs='oar', rnn_hidden_size=64, net_arch=[64, 64])"
+  context_length: 32
+  learning_starts: 10000
+  batch_size: 32
+  # the sparse goal needs persistent exploration: rl-zoo3's TD3 entry for MountainCarContinuous-v0 uses OU noise 0.5
+  noise_type: ornstein-uhlenbeck
+  noise_std: 0.5
+  env_wrapper: *wrap_oar
+LunarLanderContinuousNoVel-v3:
+  <<: *novel_cpu
+  n_timesteps: !!float 1.25e6
+  noise_type: normal
+  noise_std: 0.1
