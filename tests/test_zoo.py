@@ -372,11 +372,21 @@ def _entries(algo: str) -> dict:
     return yaml.safe_load(hyperparams_file(algo).read_text())
 
 
+#: rl-zoo3's own POMDP ids (rl_zoo3.import_envs: velocities masked), the ids of ppo_lstm's entries
+NOVEL_CONTINUOUS = {"PendulumNoVel-v1", "MountainCarContinuousNoVel-v0", "LunarLanderContinuousNoVel-v3"}
+NOVEL_DISCRETE = {"CartPoleNoVel-v1", "MountainCarNoVel-v0", "LunarLanderNoVel-v3"}
+
+
 def test_yaml_files_cover_every_env_id():
+    import rl_zoo3.import_envs  # noqa: F401  (registers the NoVel ids)
+
     continuous, discrete = set(_entries("rtd3")) - {"default"}, set(_entries("rsacd")) - {"default"}
     assert set(_entries("rsac")) - {"default"} == continuous
-    assert continuous | discrete == set(zoo_envs.ENV_IDS) and not continuous & discrete
-    assert discrete == {"CartPoleOracle-v0", "CartPoleP-v0", "CartPoleV-v0", "DelayedCatch-v0", "KeyToDoor-v0"}
+    assert continuous | discrete == set(zoo_envs.ENV_IDS) | NOVEL_CONTINUOUS | NOVEL_DISCRETE and not continuous & discrete
+    credit = {"DelayedCatch-v0", "KeyToDoor-v0"}
+    assert discrete - NOVEL_DISCRETE == {"CartPoleOracle-v0", "CartPoleP-v0", "CartPoleV-v0"} | credit
+    novel = {env_id for env_id in gym.registry if "NoVel" in env_id}
+    assert novel == NOVEL_CONTINUOUS | NOVEL_DISCRETE, "rl-zoo3 registers other NoVel ids now: give them entries"
 
 
 #: (algo, env id) -> the paper's variant and budget:
