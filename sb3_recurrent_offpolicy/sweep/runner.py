@@ -172,7 +172,10 @@ def run_sweep(
     if not todo:
         return statuses
 
-    import ray
+    try:
+        import ray
+    except ImportError as error:
+        raise ImportError('The sweep runner needs Ray: pip install "sb3-recurrent-offpolicy[sweep]"') from error
 
     started = _start_ray(address, num_cpus)
     previous = _stop_on_signals()
