@@ -8,6 +8,7 @@ Polyak update parameter by parameter. No buffer, no masking beyond a full mask: 
 tensors, so the figure is the cost of the networks and their updates only.
 
 usage: python benchmarks/speed/reference_update.py [--rnn lstm] [--batch 64] [--len 64] [--steps 10] [--threads 1]
+       [--hidden 128] [--arch 256 256]
 prints ``updates_per_s=<value>``.
 """
 
@@ -44,9 +45,17 @@ class Network(nn.Module):
         return self.head(th.cat([memory, F.relu(self.shortcut(th.cat([obs, *extra], dim=-1)))], dim=-1))
 
 
-def make_update(rnn: str, batch: int, length: int, obs_dim: int = 6, action_dim: int = 3, hidden: int = 128):
+def make_update(
+    rnn: str,
+    batch: int,
+    length: int,
+    hidden: int = 128,
+    arch: tuple[int, ...] = (256, 256),
+    obs_dim: int = 6,
+    action_dim: int = 3,
+):
     """The update step of a plain recurrent TD3 at these sizes, as a function of no arguments."""
-    arch = [256, 256]
+    arch = list(arch)
     actor = Network(obs_dim, action_dim, rnn, hidden, arch, 0, action_dim)
     critics = nn.ModuleList(Network(obs_dim, action_dim, rnn, hidden, arch, action_dim, 1) for _ in range(2))
     actor_target, critics_target = copy.deepcopy(actor), copy.deepcopy(critics)
@@ -90,11 +99,13 @@ def main() -> None:
     parser.add_argument("--len", type=int, default=64)
     parser.add_argument("--steps", type=int, default=10)
     parser.add_argument("--threads", type=int, default=0)
+    parser.add_argument("--hidden", type=int, default=128)
+    parser.add_argument("--arch", type=int, nargs="+", default=[256, 256])
     args = parser.parse_args()
     if args.threads:
         th.set_num_threads(args.threads)
     th.manual_seed(0)
-    update = make_update(args.rnn, args.batch, args.len)
+    update = make_update(args.rnn, args.batch, args.len, args.hidden, tuple(args.arch))
     update()  # warm-up
     start = time.perf_counter()
     for _ in range(args.steps):

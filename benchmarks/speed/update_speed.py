@@ -6,6 +6,7 @@ the same sizes); ``--floor PATH`` takes any other script with its command line a
 measurements in the same run, so that both see the same machine.
 
 usage: python benchmarks/speed/update_speed.py [--steps 20] [--rounds 3] [--batch 64] [--len 64] [--threads 1] [--floor PATH]
+       [--hidden 128] [--arch 256 256]   (other sizes than the paper's: the reference must take --hidden/--arch)
 """
 
 from __future__ import annotations
@@ -29,7 +30,12 @@ from sb3_recurrent_offpolicy import RecurrentSAC, RecurrentTD3  # noqa: E402
 REFERENCE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "reference_update.py")
 
 
-def project_rate(algo: str, rnn: str, batch: int, length: int, steps: int, device: str, policy_delay: int) -> float:
+PAPER_SIZES = (128, [256, 256])  # RNN hidden size, MLP heads
+
+
+def project_rate(
+    algo: str, rnn: str, batch: int, length: int, steps: int, device: str, policy_delay: int, sizes: tuple = PAPER_SIZES
+) -> float:
     env = RandomWalkEnv(obs_dim=6, action_dim=3)
     kwargs = dict(policy_delay=policy_delay) if algo == "rtd3" else {}
     cls = RecurrentTD3 if algo == "rtd3" else RecurrentSAC
@@ -41,7 +47,7 @@ def project_rate(algo: str, rnn: str, batch: int, length: int, steps: int, devic
         learning_starts=3000,
         buffer_size=10_000,
         device=device,
-        policy_kwargs=dict(rnn_hidden_size=128, net_arch=[256, 256]),
+        policy_kwargs=dict(rnn_hidden_size=sizes[0], net_arch=list(sizes[1])),
         seed=0,
         **kwargs,
     )
@@ -58,8 +64,10 @@ def project_rate(algo: str, rnn: str, batch: int, length: int, steps: int, devic
     return steps / (time.perf_counter() - start)
 
 
-def floor_rate(path: str, rnn: str, batch: int, length: int, steps: int, threads: int) -> float:
+def floor_rate(path: str, rnn: str, batch: int, length: int, steps: int, threads: int, sizes: tuple = PAPER_SIZES) -> float:
     command = [sys.executable, path, "--rnn", rnn, "--batch", str(batch), "--len", str(length), "--steps", str(steps)]
+    if tuple(sizes) != PAPER_SIZES:  # other sizes: only for a reference that takes them (reference_update.py does)
+        command += ["--hidden", str(sizes[0]), "--arch", *map(str, sizes[1])]
     out = subprocess.run(
         command + (["--threads", str(threads)] if threads else []),
         capture_output=True,
@@ -79,18 +87,23 @@ def main() -> None:
     parser.add_argument("--device", default="cpu")
     parser.add_argument("--rnn", nargs="+", default=["lstm", "gru"])
     parser.add_argument("--threads", type=int, default=0, help="torch threads of both (0: torch's default)")
+    parser.add_argument("--hidden", type=int, default=PAPER_SIZES[0], help="RNN hidden size (default: the paper's 128)")
+    parser.add_argument("--arch", type=int, nargs="+", default=PAPER_SIZES[1], help="MLP heads (default: 256 256)")
     args = parser.parse_args()
+    sizes = (args.hidden, list(args.arch))
     if args.threads:
         th.set_num_threads(args.threads)
-    print(f"torch {th.__version__}, threads {th.get_num_threads()}, device {args.device}, B={args.batch} T={args.len}")
+    print(
+        f"torch {th.__version__}, threads {th.get_num_threads()}, device {args.device}, B={args.batch} T={args.len}, "
+        f"RNN {sizes[0]}, MLP {sizes[1]}"
+    )
     for rnn in args.rnn:
         rates: dict[str, list[float]] = {"floor": [], "rtd3": [], "rtd3_delay2": [], "rsac": []}
         for _ in range(args.rounds):  # alternate so that both see the same machine state
             if args.device == "cpu" and os.path.exists(args.floor):
-                rates["floor"].append(floor_rate(args.floor, rnn, args.batch, args.len, args.steps, args.threads))
-            rates["rtd3"].append(project_rate("rtd3", rnn, args.batch, args.len, args.steps, args.device, 1))
-            rates["rtd3_delay2"].append(project_rate("rtd3", rnn, args.batch, args.len, args.steps, args.device, 2))
-            rates["rsac"].append(project_rate("rsac", rnn, args.batch, args.len, args.steps, args.device, 1))
+                rates["floor"].append(floor_rate(args.floor, rnn, args.batch, args.len, args.steps, args.threads, sizes))
+            for name, algo, delay in (("rtd3", "rtd3", 1), ("rtd3_delay2", "rtd3", 2), ("rsac", "rsac", 1)):
+                rates[name].append(project_rate(algo, rnn, args.batch, args.len, args.steps, args.device, delay, sizes))
         med = {k: float(np.median(v)) for k, v in rates.items() if v}
         line = " | ".join(f"{k} {v:.2f}/s" for k, v in med.items())
         if "floor" in med:
