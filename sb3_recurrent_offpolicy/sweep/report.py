@@ -147,9 +147,12 @@ def _oracle_return(rows: Sequence[Row], budget: int, group: str | None) -> tuple
     return float(best.finals.mean()), best.group
 
 
-def _fmt_return(value: float) -> str:
-    """One decimal, two for returns under 10 in size (the credit-assignment tasks score 0 to 5)."""
-    return f"{value:.2f}" if abs(value) < 10 else f"{value:.1f}"
+def _fmt_return(value: float, like: float | None = None) -> str:
+    """One decimal, two for returns under 10 in size (the credit-assignment tasks score 0 to 5).
+
+    ``like``: the value whose size decides the decimals (a standard deviation is written as its mean).
+    """
+    return f"{value:.2f}" if abs(value if like is None else like) < 10 else f"{value:.1f}"
 
 
 def _fmt_steps(steps: float) -> str:
@@ -179,7 +182,7 @@ def env_table(env: str, rows: Sequence[Row], oracle: tuple[list[Row], str | None
             row.group,
             str(len(row.runs)),
             _fmt_steps(row.budget),
-            f"{_fmt_return(finals.mean())} ± {_fmt_return(finals.std())}",
+            f"{_fmt_return(finals.mean())} ± {_fmt_return(finals.std(), finals.mean())}",
         ]
         cells.append(", ".join(_fmt_return(value) for value in finals))
         if "final success" in head:
