@@ -165,7 +165,8 @@ CheetahGeneralizeEOracle-v0: *generalize
 # rl-zoo3's own POMDP ids (rl-zoo3's MaskVelocityWrapper zeroes the velocities), the head-to-head with sb3-contrib's
 # RecurrentPPO (`--algo ppo_lstm`, whose rl-zoo3 entries cover these ids). Each budget is a quarter of ppo_lstm's.
 # PendulumNoVel-v1 keeps cos and sin of the angle, as PendulumP-v0 does: the PendulumV/P entry, 25k steps.
-# Verified by runs (benchmarks/learning/novel.yml, docs/benchmarks.md): PendulumNoVel-v1. The others UNVERIFIED.
+# Verified by runs (benchmarks/learning/novel.yml, docs/benchmarks.md): PendulumNoVel-v1, -197.0 +- 7.3 over 20k-25k on
+# 3 seeds against RecurrentPPO's -281.1 +- 38.5 over 80k-100k. The others UNVERIFIED.
 PendulumNoVel-v1:
   <<: *pendulum
   n_timesteps: 25000

@@ -69,11 +69,14 @@ KeyToDoor-v0:
 
 # rl-zoo3's own POMDP ids (rl-zoo3's MaskVelocityWrapper zeroes the velocities), the head-to-head with sb3-contrib's
 # RecurrentPPO (`--algo ppo_lstm`). Each budget is a quarter of ppo_lstm's.
-# CartPoleNoVel-v1 (positions only, horizon 500): the CartPole-V/P entry, 25k steps.
-# Verified by runs (benchmarks/learning/novel.yml, docs/benchmarks.md): CartPoleNoVel-v1. The others UNVERIFIED.
+# CartPoleNoVel-v1 (positions only, horizon 500): the CartPole-V/P entry, 25k steps, gamma 0.98 (0.9 suits CartPole-V's
+# 200 steps; over 500 steps it scored 290.9 +- 89.9 against 413.7 +- 61.4 with 0.98, 3 seeds each: the cells
+# rsacd_gamma0.9 and rsacd of benchmarks/learning/novel.yml; RecurrentPPO 440.9 +- 83.5 at 100k; docs/benchmarks.md).
+# The other NoVel entries are UNVERIFIED.
 CartPoleNoVel-v1:
   <<: *cartpole
   n_timesteps: 25000
+  gamma: 0.98
 MountainCarNoVel-v0: &novel_cpu
   <<: *default
   n_timesteps: 250000

@@ -9,3 +9,5 @@ grids:
   - {algos: [ppo_lstm], envs: [PendulumNoVel-v1, CartPoleNoVel-v1]}
   - {algos: [rsac], envs: [PendulumNoVel-v1]}
   - {algos: [rsacd], envs: [CartPoleNoVel-v1]}
+  # the CartPoleNoVel entry's gamma is 0.98; the CartPole-V entry's 0.9, which suits 200 steps, scored lower over 500
+  - {algos: [rsacd], envs: [CartPoleNoVel-v1], variants: {gamma0.9: {params: {gamma: 0.9}}}}

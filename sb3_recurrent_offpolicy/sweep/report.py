@@ -156,7 +156,7 @@ def _fmt_return(value: float, like: float | None = None) -> str:
 
 
 def _fmt_steps(steps: float) -> str:
-    return f"{steps / 1e6:g}M" if steps >= 1e6 else f"{steps / 1e3:g}k"
+    return f"{steps / 1e6:.3g}M" if steps >= 1e6 else f"{steps / 1e3:.3g}k"
 
 
 def _fmt_time(seconds: float) -> str:
