@@ -1,7 +1,7 @@
 """One cell's training: rl-zoo3's own ``train()``, checkpointed, and resumed from its last checkpoint.
 
 The cell runs ``rl_zoo3.train.train()`` with the cell's command line, so its hyperparameters, envs,
-wrappers, normalisation, evaluation callback and saved model are exactly rl-zoo3's. Three methods of
+wrappers, normalisation, evaluation callback and saved model are exactly rl-zoo3's. Two methods of
 rl-zoo3's ``ExperimentManager`` are wrapped while it runs (and restored after):
 
 - ``read_hyperparameters``: a ``policy_kwargs.NAME`` override sets one policy keyword argument and
