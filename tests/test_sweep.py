@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import signal
 import subprocess
 import sys
@@ -296,3 +297,18 @@ def test_each_committed_result_is_a_cell_of_its_sweep_file(name):
         recorded = Cell.from_json(json.loads((folder / "cell.json").read_text()))
         assert recorded.same_training(cells[folder.name]), folder.name
         assert json.loads((folder / "status.json").read_text())["state"] == "done"
+
+
+def test_a_second_sweep_on_the_same_folder_is_refused_and_a_stale_lock_is_taken_over(tmp_path):
+    from sb3_recurrent_offpolicy.sweep.runner import LOCK_FILE, _sweep_lock
+
+    with _sweep_lock(tmp_path):
+        assert json.loads((tmp_path / LOCK_FILE).read_text())["pid"] > 0
+        with pytest.raises(RuntimeError, match="Another sweep runs in"):
+            with _sweep_lock(tmp_path):
+                pass
+    assert not (tmp_path / LOCK_FILE).exists()
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
+    (tmp_path / LOCK_FILE).write_text(json.dumps({"host": os.uname().nodename, "pid": int(dead.stdout)}))
+    with _sweep_lock(tmp_path):  # the process that held it is gone
+        pass

@@ -13,11 +13,12 @@ from __future__ import annotations
 import argparse
 import contextlib
 import io
+import json
 import os
 import signal
 import sys
 import tempfile
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -162,9 +163,57 @@ def run_sweep(
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     check_algorithms(cells)
+    with _sweep_lock(out):
+        return _run_locked(cells, out, cpus_per_run, gpus_per_run, address, num_cpus, max_retries, show_progress)
+
+
+LOCK_FILE = ".sweep.lock"
+
+
+@contextlib.contextmanager
+def _sweep_lock(out: Path) -> Iterator[None]:
+    """Hold ``out/.sweep.lock`` while a sweep runs there: two sweeps training the same cells would spoil them."""
+    lock, me = out / LOCK_FILE, {"host": os.uname().nodename, "pid": os.getpid()}
+    if lock.is_file():
+        holder = json.loads(lock.read_text() or "{}")
+        alive = holder.get("host") != me["host"] or _pid_alive(int(holder.get("pid", -1)))
+        if alive:
+            raise RuntimeError(
+                f"Another sweep runs in {out} (pid {holder.get('pid')} on {holder.get('host')}): wait for it or stop it. "
+                f"If it is gone (its machine was shut down), delete {lock}."
+            )
+    lock.write_text(json.dumps(me))
+    try:
+        yield
+    finally:
+        lock.unlink(missing_ok=True)
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return pid > 0
+
+
+def _run_locked(
+    cells: Sequence[Cell],
+    out: Path,
+    cpus_per_run: float,
+    gpus_per_run: float,
+    address: str | None,
+    num_cpus: int | None,
+    max_retries: int,
+    show_progress: bool,
+) -> dict[str, dict[str, Any]]:
     folders = [CellFolder(out, cell) for cell in cells]
     for folder in folders:
         folder.claim()
+        if folder.status.get("state") == "running":  # no other sweep runs here: an earlier one was stopped hard
+            folder.update_status(state="interrupted")
     budgets = {folder.cell.name: resolve_budget(folder.cell) for folder in folders}
     todo = [folder for folder in folders if _pending(folder, budgets[folder.cell.name])]
     statuses = {folder.cell.name: folder.status for folder in folders}
