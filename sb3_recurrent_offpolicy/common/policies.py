@@ -151,6 +151,8 @@ class RecurrentOffPolicyPolicy(BasePolicy):
         self.action_dim = (
             int(action_space.n) if isinstance(action_space, spaces.Discrete) else int(np.prod(action_space.shape))
         )
+        if isinstance(action_space, spaces.Box):  # SB3's unscale_action reads them from the space at every call
+            self._action_low, self._action_width = action_space.low, action_space.high - action_space.low
         self._build(lr_schedule)
 
     # ------------------------------------------------------------------------------ building
@@ -356,13 +358,11 @@ class RecurrentOffPolicyPolicy(BasePolicy):
     def to_env_action(self, buffer_actions: np.ndarray) -> np.ndarray:
         """Actions as the env takes them, from actions as the buffer stores them (in [-1, 1] for a Box).
 
-        SB3's ``unscale_action`` with the bounds read once (it reads them from the space at every call).
+        SB3's ``unscale_action`` with the bounds read once, at construction.
         """
         if isinstance(self.action_space, spaces.Box):
-            if getattr(self, "_action_bounds", None) is None:
-                self._action_bounds = (self.action_space.low, self.action_space.high - self.action_space.low)
-            low, width = self._action_bounds
-            return (low + (0.5 * (buffer_actions + 1.0) * width)).reshape((-1, *self.action_space.shape))
+            unscaled = self._action_low + (0.5 * (buffer_actions + 1.0) * self._action_width)
+            return unscaled.reshape((-1, *self.action_space.shape))
         return buffer_actions.reshape(-1)
 
     def action_tensor(self, buffer_actions: np.ndarray) -> th.Tensor:
