@@ -164,7 +164,56 @@ def run_sweep(
     out.mkdir(parents=True, exist_ok=True)
     check_algorithms(cells)
     with _sweep_lock(out):
-        return _run_locked(cells, out, cpus_per_run, gpus_per_run, address, num_cpus, max_retries, show_progress)
+        folders = [CellFolder(out, cell) for cell in cells]
+        for folder in folders:
+            folder.claim()
+            if folder.status.get("state") == "running":  # no other sweep runs here: an earlier one was stopped hard
+                folder.update_status(state="interrupted")
+        budgets = {folder.cell.name: resolve_budget(folder.cell) for folder in folders}
+        todo = [folder for folder in folders if _pending(folder, budgets[folder.cell.name])]
+        statuses = {folder.cell.name: folder.status for folder in folders}
+        print(f"sweep {out}: {len(cells)} cells, {len(cells) - len(todo)} finished, {len(todo)} to train")
+        if not todo:
+            return statuses
+
+        try:
+            import ray
+        except ImportError as error:
+            raise ImportError('The sweep runner needs Ray: pip install "sb3-recurrent-offpolicy[sweep]"') from error
+
+        started = _start_ray(address, num_cpus)
+        previous = _stop_on_signals()
+        try:
+            _check_resources(cpus_per_run, gpus_per_run)
+            done_steps = {f.cell.name: int(f.checkpoint.get("num_timesteps", 0)) for f in folders}
+            tracker = ray.remote(num_cpus=0)(_Progress).remote(done_steps)
+            task = ray.remote(max_calls=1)(_cell_task)
+            refs = {
+                task.options(
+                    num_cpus=cpus_per_run,
+                    num_gpus=gpus_per_run,
+                    max_retries=max_retries,
+                    retry_exceptions=True,
+                    name=folder.cell.name,
+                ).remote(os.getcwd(), str(out), folder.cell.to_json(), max(1, int(cpus_per_run)), tracker): folder
+                for folder in todo
+            }
+            total = sum(budgets[f.cell.name] or 0 for f in folders)
+            _wait(refs, tracker, statuses, done_steps, total, show_progress)
+        except KeyboardInterrupt:
+            print(f"\ninterrupted: rerun the same command to resume each cell from its last checkpoint (under {out})")
+            raise
+        finally:
+            for signum, handler in previous.items():
+                signal.signal(signum, handler)
+            if started:
+                ray.shutdown()
+        failed = [name for name, status in statuses.items() if status.get("state") != "done"]
+        print(
+            f"sweep {out}: {len(cells) - len(failed)} of {len(cells)} cells finished"
+            + (f"; failed: {failed}" if failed else "")
+        )
+        return statuses
 
 
 LOCK_FILE = ".sweep.lock"
@@ -197,67 +246,6 @@ def _pid_alive(pid: int) -> bool:
     except PermissionError:
         return True
     return pid > 0
-
-
-def _run_locked(
-    cells: Sequence[Cell],
-    out: Path,
-    cpus_per_run: float,
-    gpus_per_run: float,
-    address: str | None,
-    num_cpus: int | None,
-    max_retries: int,
-    show_progress: bool,
-) -> dict[str, dict[str, Any]]:
-    folders = [CellFolder(out, cell) for cell in cells]
-    for folder in folders:
-        folder.claim()
-        if folder.status.get("state") == "running":  # no other sweep runs here: an earlier one was stopped hard
-            folder.update_status(state="interrupted")
-    budgets = {folder.cell.name: resolve_budget(folder.cell) for folder in folders}
-    todo = [folder for folder in folders if _pending(folder, budgets[folder.cell.name])]
-    statuses = {folder.cell.name: folder.status for folder in folders}
-    print(f"sweep {out}: {len(cells)} cells, {len(cells) - len(todo)} finished, {len(todo)} to train")
-    if not todo:
-        return statuses
-
-    try:
-        import ray
-    except ImportError as error:
-        raise ImportError('The sweep runner needs Ray: pip install "sb3-recurrent-offpolicy[sweep]"') from error
-
-    started = _start_ray(address, num_cpus)
-    previous = _stop_on_signals()
-    try:
-        _check_resources(cpus_per_run, gpus_per_run)
-        done_steps = {f.cell.name: int(f.checkpoint.get("num_timesteps", 0)) for f in folders}
-        tracker = ray.remote(num_cpus=0)(_Progress).remote(done_steps)
-        task = ray.remote(max_calls=1)(_cell_task)
-        refs = {
-            task.options(
-                num_cpus=cpus_per_run,
-                num_gpus=gpus_per_run,
-                max_retries=max_retries,
-                retry_exceptions=True,
-                name=folder.cell.name,
-            ).remote(os.getcwd(), str(out), folder.cell.to_json(), max(1, int(cpus_per_run)), tracker): folder
-            for folder in todo
-        }
-        total = sum(budgets[f.cell.name] or 0 for f in folders)
-        _wait(refs, tracker, statuses, done_steps, total, show_progress)
-    except KeyboardInterrupt:
-        print(f"\ninterrupted: rerun the same command to resume each cell from its last checkpoint (under {out})")
-        raise
-    finally:
-        for signum, handler in previous.items():
-            signal.signal(signum, handler)
-        if started:
-            ray.shutdown()
-    failed = [name for name, status in statuses.items() if status.get("state") != "done"]
-    print(
-        f"sweep {out}: {len(cells) - len(failed)} of {len(cells)} cells finished" + (f"; failed: {failed}" if failed else "")
-    )
-    return statuses
 
 
 def _wait(
