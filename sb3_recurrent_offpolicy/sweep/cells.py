@@ -110,15 +110,20 @@ class Cell:
         return args
 
 
+def parse_pairs(items: Sequence[str] | None, sep: str, form: str) -> dict[str, str]:
+    """``KEY<sep>VALUE`` items as a dict; a malformed item is a ValueError showing ``form``, the expected shape."""
+    pairs = {}
+    for item in items or ():
+        key, found, value = item.partition(sep)
+        if not found or not key or not value:
+            raise ValueError(f"Cannot read {item!r}: write {form}")
+        pairs[key] = value
+    return pairs
+
+
 def parse_params(items: Sequence[str] | None) -> dict[str, str]:
     """``["batch_size:32", "policy_kwargs.rnn_type:'gru'"]`` -> ``{"batch_size": "32", ...}`` (rl-zoo3's syntax)."""
-    params = {}
-    for item in items or ():
-        key, sep, value = item.partition(":")
-        if not sep or not key or not value:
-            raise ValueError(f"Cannot read {item!r}: write key:value, with value a Python expression (batch_size:32)")
-        params[key] = value
-    return params
+    return parse_pairs(items, ":", "key:value, with value a Python expression (batch_size:32)")
 
 
 def _expressions(values: Mapping[str, Any] | None, what: str) -> dict[str, str]:

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sb3_recurrent_offpolicy.sweep.cells import CELL_FILE, Cell, read_cell
+from sb3_recurrent_offpolicy.sweep.cells import CELL_FILE, Cell, parse_pairs, read_cell
 from sb3_recurrent_offpolicy.sweep.training import CHECKPOINT_FILE, EVALUATIONS_FILE, STATUS_FILE, read_json, write_json
 
 REPORT_FILE = "report.md"
@@ -126,16 +126,6 @@ def random_return(env_id: str, episodes: int, cache: Path) -> float:
         known[key] = float(np.mean(total))
         write_json(cache, known)
     return known[key]
-
-
-def _parse_pairs(items: Sequence[str], what: str) -> dict[str, str]:
-    pairs = {}
-    for item in items:
-        key, sep, value = item.partition("=")
-        if not sep or not key or not value:
-            raise ValueError(f"Cannot read {what} {item!r}: write ENV={'ORACLE_ENV[:GROUP]' if what == 'oracle' else 'VALUE'}")
-        pairs[key] = value
-    return pairs
 
 
 def _oracle_return(rows: Sequence[Row], budget: int, group: str | None) -> tuple[float, str] | None:
@@ -255,8 +245,10 @@ def write_report(out: str | Path, oracles: Sequence[str] = (), targets: Sequence
             f"No finished cell under {out}: run the sweep first (python -m sb3_recurrent_offpolicy.sweep run ...)"
         )
     by_env = rows_of(runs)
-    oracle_of = {env: value.partition(":") for env, value in _parse_pairs(oracles, "oracle").items()}
-    target_of = {env: float(value) for env, value in _parse_pairs(targets, "target").items()}
+    oracle_of = {
+        env: value.partition(":") for env, value in parse_pairs(oracles, "=", "ENV=ORACLE_ENV[:GROUP] (--oracle)").items()
+    }
+    target_of = {env: float(value) for env, value in parse_pairs(targets, "=", "ENV=VALUE (--target)").items()}
     sections = [f"# Sweep {out.name}", ""]
     sections.append(
         f"Final return: mean of each seed's evaluation curve over the last {FINAL_SHARE:.0%} of its budget; "
