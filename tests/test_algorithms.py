@@ -261,6 +261,15 @@ def test_same_seed_same_run(algo):
     assert th.equal(params[0], params[1])
 
 
+@pytest.mark.parametrize("algo", ALGOS)
+def test_adam_is_fused_by_default_and_optimizer_kwargs_override_it(algo):
+    model = algo("MlpLstmPolicy", cue_env(algo), **tiny())
+    assert all(group["fused"] for net in (model.actor, model.critic) for group in net.optimizer.param_groups)
+    plain = algo("MlpLstmPolicy", cue_env(algo), **tiny(policy_kwargs=dict(optimizer_kwargs=dict())))
+    assert not any(group["fused"] for group in plain.critic.optimizer.param_groups)
+    model.learn(50)  # the fused step runs (on the CPU, torch >= 2.4)
+
+
 def test_shared_encoder_ablation():
     model = RecurrentSAC("MlpLstmPolicy", CueEnv(), **tiny(policy_kwargs=dict(shared_encoder=True)))
     assert model.actor.encoder is model.critic.encoder

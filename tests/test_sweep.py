@@ -312,3 +312,18 @@ def test_a_second_sweep_on_the_same_folder_is_refused_and_a_stale_lock_is_taken_
     (tmp_path / LOCK_FILE).write_text(json.dumps({"host": os.uname().nodename, "pid": int(dead.stdout)}))
     with _sweep_lock(tmp_path):  # the process that held it is gone
         pass
+
+
+def test_only_selects_cells_by_folder_name_and_names_them_when_nothing_matches():
+    from sb3_recurrent_offpolicy.sweep.cells import select
+
+    cells = grid(["rtd3", "td3"], ["HopperV-v0", "HopperP-v0"], [0, 1])
+    assert [c.name for c in select(cells, ["rtd3_*_s0"])] == ["rtd3_HopperV-v0_s0", "rtd3_HopperP-v0_s0"]
+    assert [c.name for c in select(cells, ["*HopperP*_s1", "td3_HopperV-v0_s0"])] == [
+        "rtd3_HopperP-v0_s1",
+        "td3_HopperV-v0_s0",
+        "td3_HopperP-v0_s1",
+    ]
+    assert select(cells, None) == cells
+    with pytest.raises(ValueError, match="no cell's name matches sac_.*the names are rtd3_HopperV-v0_s0"):
+        select(cells, ["sac_*"])

@@ -225,7 +225,7 @@ def test_build_glue_ships_the_hook_in_regular_and_editable_wheels(tmp_path):
         for hook in ("build_wheel", "build_editable")
     )
     hook = {"_sb3_recurrent_offpolicy_startup.py", "sb3_recurrent_offpolicy_zoo.pth", "sb3_recurrent_offpolicy_zoo.start"}
-    yamls = {f"sb3_recurrent_offpolicy/zoo/hyperparams/{a}.yml" for a in ("rtd3", "rsac", "rsacd")}
+    yamls = {f"sb3_recurrent_offpolicy/zoo/hyperparams/{a}.yml" for a in ("rtd3", "rsac", "rsacd", "cpu/rtd3")}
     for wheel, expected in ((regular, hook | yamls), (editable, hook)):
         with zipfile.ZipFile(tmp_path / "dist" / wheel) as archive:
             record = archive.read(next(n for n in archive.namelist() if n.endswith(".dist-info/RECORD"))).decode()
@@ -451,6 +451,52 @@ def test_conf_file_still_overrides_and_other_algorithms_are_untouched(tmp_path):
     assert experiment("rtd3", "PendulumV-v0", tmp_path, config=str(conf)).config == str(conf)
     assert Path(experiment("td3", "Pendulum-v1", tmp_path).config).parent.name == "hyperparams"
     assert "rl_zoo3" in experiment("td3", "Pendulum-v1", tmp_path).config
+
+
+def _cpu_entries() -> dict:
+    return yaml.safe_load(hyperparams_file("rtd3", "cpu").read_text())
+
+
+def test_conf_file_cpu_selects_the_packaged_cpu_setting(tmp_path):
+    assert experiment("rtd3", "HopperV-v0", tmp_path, config="cpu").config == str(hyperparams_file("rtd3", "cpu"))
+    with pytest.raises(ValueError, match="'cpu' setting has entries for rtd3 only, not for 'rsac'"):
+        experiment("rsac", "HopperV-v0", tmp_path, config="cpu")
+    (tmp_path / "cpu").write_text("a file of the user's own, named like the setting")
+    with pytest.MonkeyPatch.context() as patch:
+        patch.chdir(tmp_path)
+        assert experiment("rtd3", "HopperV-v0", tmp_path, config="cpu").config == "cpu"
+
+
+def test_cpu_setting_covers_the_issue_envs_and_keeps_the_papers_design_factors():
+    cpu, paper = _cpu_entries(), _entries("rtd3")
+    locomotion = {f"{robot}{kind}-v0" for robot in ("Hopper", "Walker", "Ant", "Cheetah") for kind in ("P", "V", "Oracle")}
+    meta = {f"{name}{kind}-v0" for name in ("SemiCircle", "Wind", "CheetahVel") for kind in ("", "Oracle")}
+    assert set(cpu) == locomotion | meta
+    assert {entry["policy"] for entry in cpu.values()} == {"MlpLstmPolicy"}, "nn.LSTM updates faster than nn.GRU on a CPU"
+    for env_id, entry in cpu.items():
+        ours, theirs = eval(entry["policy_kwargs"]), eval(paper[env_id]["policy_kwargs"])
+        assert (entry["context_length"], ours["history_inputs"]) == (
+            paper[env_id]["context_length"],
+            theirs["history_inputs"],
+        ), env_id
+        assert entry["env_wrapper"] == paper[env_id]["env_wrapper"], env_id
+        assert entry["n_timesteps"] == 300_000 and ours["rnn_hidden_size"] == 64, env_id
+        assert entry["batch_size"] * entry["context_length"] <= 1024, f"{env_id}: an update reads at most 1024 transitions"
+
+
+@pytest.mark.parametrize("env_id", ["HopperV-v0", "SemiCircle-v0", "CheetahVel-v0"])
+def test_cpu_entries_build_a_model_through_rl_zoo3(env_id, tmp_path):
+    entry = _cpu_entries()[env_id]
+    model, _ = experiment("rtd3", env_id, tmp_path, config="cpu").setup_experiment()
+    try:
+        assert (model.context_length, model.batch_size, model.history_inputs) == (
+            entry["context_length"],
+            entry["batch_size"],
+            eval(entry["policy_kwargs"])["history_inputs"],
+        )
+        assert model.policy.rnn_hidden_size == 64
+    finally:
+        model.env.close()
 
 
 # ---------------------------------------------------------------------------------------------- documented studies

@@ -33,9 +33,10 @@ REFERENCE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "reference_
 PAPER_SIZES = (128, [256, 256])  # RNN hidden size, MLP heads
 
 
-def project_rate(
-    algo: str, rnn: str, batch: int, length: int, steps: int, device: str, policy_delay: int, sizes: tuple = PAPER_SIZES
-) -> float:
+def project_model(
+    algo: str, rnn: str, batch: int, length: int, device: str, policy_delay: int, sizes: tuple = PAPER_SIZES
+) -> RecurrentTD3 | RecurrentSAC:
+    """A model at the given sizes on a 6-dim observation, 3-dim action env, its buffer filled, warmed up by 3 updates."""
     env = RandomWalkEnv(obs_dim=6, action_dim=3)
     kwargs = dict(policy_delay=policy_delay) if algo == "rtd3" else {}
     cls = RecurrentTD3 if algo == "rtd3" else RecurrentSAC
@@ -55,6 +56,13 @@ def project_rate(
         warnings.simplefilter("ignore", UserWarning)
         model.learn(3000)  # fills the buffer with random steps, no update yet
     model.train(gradient_steps=3, batch_size=batch)  # warm-up
+    return model
+
+
+def project_rate(
+    algo: str, rnn: str, batch: int, length: int, steps: int, device: str, policy_delay: int, sizes: tuple = PAPER_SIZES
+) -> float:
+    model = project_model(algo, rnn, batch, length, device, policy_delay, sizes)
     if device != "cpu":
         th.cuda.synchronize()
     start = time.perf_counter()

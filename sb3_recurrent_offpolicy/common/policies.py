@@ -91,7 +91,9 @@ class RecurrentOffPolicyPolicy(BasePolicy):
         you study it.
     :param n_critics: number of Q heads (the minimum is used)
     :param optimizer_class: optimiser class
-    :param optimizer_kwargs: optimiser keyword arguments, except the learning rate
+    :param optimizer_kwargs: optimiser keyword arguments, except the learning rate (default for Adam:
+        ``dict(fused=True)``, one kernel per step instead of a dozen ops per parameter tensor, the same
+        update up to rounding; give ``dict()`` for PyTorch's default implementation)
     """
 
     actor: RecurrentNetwork
@@ -123,6 +125,8 @@ class RecurrentOffPolicyPolicy(BasePolicy):
         optimizer_class: type[th.optim.Optimizer] = th.optim.Adam,
         optimizer_kwargs: dict[str, Any] | None = None,
     ) -> None:
+        if optimizer_kwargs is None and optimizer_class is th.optim.Adam:
+            optimizer_kwargs = {"fused": True}
         super().__init__(
             observation_space,
             action_space,

@@ -6,7 +6,7 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from sb3_recurrent_offpolicy.sweep.cells import cells_from_spec, grid, parse_params
+from sb3_recurrent_offpolicy.sweep.cells import cells_from_spec, grid, parse_params, select
 
 
 def _run_parser(commands: argparse._SubParsersAction) -> None:
@@ -36,6 +36,12 @@ def _run_parser(commands: argparse._SubParsersAction) -> None:
         type=int,
         default=0,
         help="env steps between checkpoints, a multiple of --eval-freq (0: each eval)",
+    )
+    run.add_argument(
+        "--only",
+        nargs="+",
+        metavar="GLOB",
+        help="train only the cells whose folder name (<algo>_<env>[_<variant>]_s<seed>) matches one of these patterns",
     )
     run.add_argument("--out", required=True, help="output directory, one folder per cell (shared by all nodes on a cluster)")
     run.add_argument("--cpus-per-run", type=float, default=1, help="CPUs per cell, also its torch threads (default 1)")
@@ -107,7 +113,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         from sb3_recurrent_offpolicy.sweep.runner import run_sweep
 
         try:
-            cells = _cells(args)
+            cells = select(_cells(args), args.only)
         except ValueError as error:
             raise SystemExit(f"sweep run: {error}") from None
         try:

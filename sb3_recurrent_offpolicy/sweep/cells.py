@@ -10,6 +10,7 @@ that happens to have the same name.
 from __future__ import annotations
 
 import dataclasses
+import fnmatch
 import itertools
 import json
 import re
@@ -222,6 +223,19 @@ def _sub_grid(sub: Mapping[str, Any], inherited: Mapping[str, Any]) -> list[Cell
     if "variants" in inherited and "variants" not in sub:
         sub = {**sub, "variants": inherited["variants"]}
     return cells_from_spec(sub, base)
+
+
+def select(cells: list[Cell], patterns: Sequence[str] | None) -> list[Cell]:
+    """The cells whose folder name matches one of the shell-style ``patterns`` (all of them without patterns).
+
+    This is how a sweep too long for one sitting runs in parts (``--only 'rtd3_*_s0'``).
+    """
+    if not patterns:
+        return cells
+    chosen = [cell for cell in cells if any(fnmatch.fnmatchcase(cell.name, pattern) for pattern in patterns)]
+    if not chosen:
+        raise ValueError(f"no cell's name matches {' '.join(patterns)}; the names are {', '.join(c.name for c in cells)}")
+    return chosen
 
 
 def read_cell(folder: Path) -> Cell | None:

@@ -5,7 +5,7 @@ the standard library and setuptools only.
 
 - Regular wheels: the hook files (``.pth``, ``.start`` and the hook module, see
   :mod:`sb3_recurrent_offpolicy.zoo.startup`) go to the root of the wheel, which pip installs
-  into site-packages; the repository's ``hyperparams/*.yml`` go into the package as
+  into site-packages; the repository's ``hyperparams/**/*.yml`` go into the package as
   ``sb3_recurrent_offpolicy/zoo/hyperparams/``.
 - Editable wheels (PEP 660): setuptools assembles the editable wheel from the folder it gives
   the ``install`` command as ``install_lib``, so the hook files are written there; the YAML
@@ -45,6 +45,12 @@ def hook_files() -> dict[str, str]:
     }
 
 
+def yaml_files() -> list[Path]:
+    """The repository's hyperparameter files, relative to ``hyperparams/`` (named settings in sub-folders)."""
+    source = ROOT / "hyperparams"
+    return sorted(path.relative_to(source) for path in source.rglob("*.yml"))
+
+
 class build_py(_build_py):
     """setuptools' build_py, plus the start-up hook files and the packaged YAML files."""
 
@@ -57,8 +63,9 @@ class build_py(_build_py):
         if not self.editable_mode:
             target = Path(self.build_lib, PACKAGED_HYPERPARAMS)
             target.mkdir(parents=True, exist_ok=True)
-            for source in sorted((ROOT / "hyperparams").glob("*.yml")):
-                shutil.copyfile(source, target / source.name)
+            for name in yaml_files():
+                (target / name).parent.mkdir(parents=True, exist_ok=True)
+                shutil.copyfile(ROOT / "hyperparams" / name, target / name)
 
     def _site_root(self) -> str:
         if self.editable_mode:
@@ -70,5 +77,5 @@ class build_py(_build_py):
         outputs = list(super().get_outputs(include_bytecode))
         if not self.editable_mode:
             outputs += [str(Path(self.build_lib, name)) for name in hook_files()]
-            outputs += [str(Path(self.build_lib, PACKAGED_HYPERPARAMS, p.name)) for p in (ROOT / "hyperparams").glob("*.yml")]
+            outputs += [str(Path(self.build_lib, PACKAGED_HYPERPARAMS, name)) for name in yaml_files()]
         return outputs

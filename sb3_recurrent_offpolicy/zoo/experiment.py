@@ -2,7 +2,8 @@
 
 - Hyperparameters: without ``--conf-file`` the manager reads this package's
   ``hyperparams/<algo>.yml`` instead of ``rl_zoo3/hyperparams/<algo>.yml`` (which does not
-  exist for ``rtd3``/``rsac``/``rsacd``); ``--conf-file`` still overrides.
+  exist for ``rtd3``/``rsac``/``rsacd``); ``--conf-file NAME`` with a named setting of this package
+  (``cpu``: ``hyperparams/cpu/<algo>.yml``) reads that one; any other ``--conf-file`` still overrides.
 - Tuning: the entry's ``search_space`` key (not an algorithm argument) and the training env
   (the columns its ``HistoryWrapper`` appends, its horizon) make the trial's
   :class:`~sb3_recurrent_offpolicy.zoo.samplers.SearchSpace`, current while ``objective`` runs.
@@ -23,15 +24,17 @@ from __future__ import annotations
 import ast
 import functools
 import importlib.metadata
+import importlib.util
 import inspect
 import warnings
 from collections.abc import Callable, Mapping
+from pathlib import Path
 from types import ModuleType
 from typing import Any
 
 from sb3_recurrent_offpolicy.common.history import env_history_columns
 from sb3_recurrent_offpolicy.zoo import samplers
-from sb3_recurrent_offpolicy.zoo.registration import available_algorithms, hyperparams_file
+from sb3_recurrent_offpolicy.zoo.registration import available_algorithms, hyperparams_file, settings
 from sb3_recurrent_offpolicy.zoo.samplers import SEARCH_SPACE_KEY
 
 #: the rl-zoo3 versions whose ExperimentManager this module is written against (pyproject's ``zoo`` extra;
@@ -151,12 +154,27 @@ def _make_init(original: Callable) -> Callable:
         missing = [f"ExperimentManager attribute {name!r}" for name in READ_ATTRIBUTES if not hasattr(self, name)]
         if missing:
             raise _unsupported(missing)
-        if signature.bind(self, *args, **kwargs).arguments.get("config") is None:
-            self.config = str(hyperparams_file(self.algo))
+        self.config = _resolve_config(self.algo, signature.bind(self, *args, **kwargs).arguments.get("config"))
         if self.trial_id == 0:
             self.trial_id = TrialIndex(0)
 
     return __init__
+
+
+def _resolve_config(algo: str, config: str | None) -> str:
+    """The hyperparameter file of ``--conf-file``: this package's own without one, a named setting
+    (``--conf-file cpu``) when no file or module of that name is given, else ``config`` as given."""
+    if config is None:
+        return str(hyperparams_file(algo))
+    named = settings()
+    if config not in named or Path(config).exists() or importlib.util.find_spec(config) is not None:
+        return config
+    if algo not in named[config]:
+        raise ValueError(
+            f"--conf-file {config}: the {config!r} setting has entries for {', '.join(named[config])} only, not for "
+            f"{algo!r}: use one of those algorithms, or give {algo} a hyperparameter file of your own."
+        )
+    return str(hyperparams_file(algo, config))
 
 
 def _make_preprocess(original: Callable) -> Callable:

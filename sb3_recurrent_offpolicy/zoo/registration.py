@@ -28,9 +28,22 @@ def hyperparams_dir() -> Path:
     return packaged if packaged.is_dir() else Path(__file__).resolve().parents[2] / "hyperparams"
 
 
-def hyperparams_file(algo: str) -> Path:
-    """This package's hyperparameter file of ``algo`` (``rtd3``, ``rsac``, ``rsacd``)."""
-    return hyperparams_dir() / f"{algo}.yml"
+def hyperparams_file(algo: str, setting: str | None = None) -> Path:
+    """This package's hyperparameter file of ``algo`` (``rtd3``, ``rsac``, ``rsacd``).
+
+    :param setting: a named setting (:func:`settings`, e.g. ``"cpu"``), selected in rl-zoo3 with
+        ``--conf-file NAME``; ``None``: the default entries (the paper's sizes)
+    """
+    return hyperparams_dir() / f"{algo}.yml" if setting is None else hyperparams_dir() / setting / f"{algo}.yml"
+
+
+def settings() -> dict[str, list[str]]:
+    """The named settings (sub-folders of :func:`hyperparams_dir`) -> the algorithms each has a file for."""
+    return {
+        folder.name: sorted(path.stem for path in folder.glob("*.yml"))
+        for folder in sorted(hyperparams_dir().iterdir())
+        if folder.is_dir() and any(folder.glob("*.yml"))
+    }
 
 
 def add_algorithms(utils: ModuleType) -> None:
