@@ -286,7 +286,9 @@ def test_a_sweep_file_of_several_grids_with_a_file_per_algorithm():
         cells_from_spec({**spec, "grids": spec["grids"] + spec["grids"][:1]})
 
 
-@pytest.mark.parametrize("name", ["pendulum", "pendulum_rtd3_ctx16", "pendulum_oa", "discrete", "credit_ratio4", "novel", "hopper_cpu"])
+@pytest.mark.parametrize(
+    "name", ["pendulum", "pendulum_rtd3_ctx16", "pendulum_oa", "discrete", "credit_ratio4", "novel", "hopper_cpu"]
+)
 def test_each_committed_result_is_a_cell_of_its_sweep_file(name):
     """Rerunning a benchmark sweep file over (a copy of) its results folder would skip every committed cell."""
     root = Path(__file__).resolve().parents[1] / "benchmarks" / "learning"
