@@ -48,23 +48,22 @@ def kernel_shares(rnn: str, steps: int, batch: int, length: int, hidden: int, ar
         wall = (time.perf_counter() - start) / steps * 1e3
     times = {"rnn": 0.0, "matmul": 0.0}
     rest = {}
-    flops = 0.0
+    mm_seconds = mm_flops = 0.0  # the plain products, whose FLOPs the profiler counts
     for event in prof.key_averages():
         part = "rnn" if any(k in event.key for k in RNN_KERNELS) else "matmul" if event.key in MATMULS else None
         if part:
             times[part] += event.self_cpu_time_total / 1e3 / steps
         else:
             rest[event.key] = event.self_cpu_time_total / 1e3 / steps
-    for event in prof.events():
-        if event.name in ("aten::mm", "aten::addmm") and event.flops:
-            flops += event.flops
-    mm_self = sum(e.self_cpu_time_total for e in prof.key_averages() if e.key in ("aten::mm", "aten::addmm")) / 1e6
+        if event.key in ("aten::mm", "aten::addmm"):
+            mm_seconds += event.self_cpu_time_total / 1e6
+            mm_flops += event.flops or 0
     return {
         "update_ms": wall,
         "rnn_ms": times["rnn"],
         "matmul_ms": times["matmul"],
         "rest_ms": wall - times["rnn"] - times["matmul"],
-        "matmul_gflops": flops / mm_self / 1e9 if mm_self and flops else float("nan"),
+        "matmul_gflops": mm_flops / mm_seconds / 1e9 if mm_seconds and mm_flops else float("nan"),
         "largest_rest": sorted(rest.items(), key=lambda item: -item[1])[:5],
     }
 

@@ -62,7 +62,6 @@ class build_py(_build_py):
             (site_root / name).write_text(content, encoding="utf-8")
         if not self.editable_mode:
             target = Path(self.build_lib, PACKAGED_HYPERPARAMS)
-            target.mkdir(parents=True, exist_ok=True)
             for name in yaml_files():
                 (target / name).parent.mkdir(parents=True, exist_ok=True)
                 shutil.copyfile(ROOT / "hyperparams" / name, target / name)
