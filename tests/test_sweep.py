@@ -113,6 +113,7 @@ def test_a_cell_trains_through_rl_zoo3_and_an_extended_budget_resumes_it(tmp_pat
     folder.claim()
     first = train_cell(folder, log_output=False)
     assert first["state"] == "done" and first["num_timesteps"] == 300 and first["attempts"] == 1
+    assert first["peak_rss_mb"] > 50  # this process's, torch and gymnasium loaded
     np.testing.assert_array_equal(evaluations(tmp_path, folder.cell.name), [100, 200, 300])
     # the policy kwarg override kept the entry's other policy kwargs (history_inputs 'oar')
     config = yaml.unsafe_load((tmp_path / folder.cell.name / "logs/rtd3/PendulumV-v0_1/PendulumV-v0/config.yml").read_text())
@@ -123,6 +124,7 @@ def test_a_cell_trains_through_rl_zoo3_and_an_extended_budget_resumes_it(tmp_pat
     longer.claim()
     second = train_cell(longer, log_output=False)
     assert second["num_timesteps"] == 500 and second["attempts"] == 2
+    assert second["peak_rss_mb"] >= first["peak_rss_mb"]  # the largest over the attempts
     np.testing.assert_array_equal(evaluations(tmp_path, folder.cell.name), [100, 200, 300, 400, 500])
     from sb3_recurrent_offpolicy import RecurrentTD3
 
@@ -225,7 +227,10 @@ def _fixture(out: Path) -> None:
             folder = out / cell.name
             folder.mkdir(parents=True)
             (folder / "cell.json").write_text(json.dumps(cell.to_json()))
-            (folder / "status.json").write_text(json.dumps({"state": "done", "n_timesteps": 1000, "wall_time": 100.0}))
+            status = {"state": "done", "n_timesteps": 1000, "wall_time": 100.0}
+            if algo == "rtd3":  # cells trained before the peak memory was recorded have none
+                status["peak_rss_mb"] = 900.0 + 300 * seed
+            (folder / "status.json").write_text(json.dumps(status))
             curve = np.linspace(-1300, final, len(steps))
             curve[-3:] = final  # the last 20 % of the budget: evaluations at 800, 900 and 1000
             np.savez(
@@ -241,6 +246,10 @@ def test_report_writes_a_table_per_env_and_curves(tmp_path):
     # rtd3: finals -200, -400, oracle td3 -200: normalised (R + 1300) / (-200 + 1300) = 1.00, 0.82
     assert "| rtd3 | 2 | 1k | -300.0 ± 100.0 | -200.0, -400.0 | 0.91 ± 0.09 | 1.00, 0.82 | td3 -200.0 |" in text
     assert "| td3 | 2 | 1k | -1050.0 ± 50.0 |" in text and "never, never" in text
+    # the peak memory of the row's runs: the larger of rtd3's two; none recorded for td3's
+    section = text.split("## PendulumV-v0")[1].splitlines()
+    rtd3_row, td3_row = (next(line for line in section if line.startswith(f"| {algo} |")) for algo in ("rtd3", "td3"))
+    assert rtd3_row.endswith("| 2 min | 10 | 1.2 GiB |") and td3_row.endswith("| 2 min | 10 |  |")
     assert (tmp_path / "sw" / "report.md").read_text() == text
     assert (tmp_path / "sw" / "curves_PendulumV-v0.png").stat().st_size > 0
     assert (tmp_path / "sw" / "curves_PendulumOracle-v0.png").stat().st_size > 0

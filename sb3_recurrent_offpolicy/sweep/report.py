@@ -38,6 +38,7 @@ class Run:
     returns: np.ndarray  # mean evaluation return per evaluation
     successes: np.ndarray | None
     wall_time: float
+    peak_rss_mb: float | None = None  # the training process's peak resident memory (cells run before it was recorded: None)
 
     def final(self, curve: np.ndarray | None = None) -> float:
         """Mean of ``curve`` (the returns) over the evaluations in the last 20 % of the budget."""
@@ -86,6 +87,7 @@ def load_runs(out: Path) -> tuple[list[Run], list[str]]:
                     data["results"].mean(axis=1),
                     successes,
                     status["wall_time"],
+                    status.get("peak_rss_mb"),
                 )
             )
     return runs, unfinished
@@ -155,6 +157,10 @@ def _fmt_time(seconds: float) -> str:
     return f"{seconds / 60:.0f} min" if seconds >= 60 else f"{seconds:.0f} s"
 
 
+def _fmt_memory(mib: float) -> str:
+    return f"{mib / 1024:.1f} GiB" if mib >= 1024 else f"{mib:.0f} MiB"
+
+
 def env_table(env: str, rows: Sequence[Row], oracle: tuple[list[Row], str | None, float] | None, target: float | None) -> str:
     """The markdown table of one env."""
     head = ["agent", "seeds", "env steps", "final return", "per seed"]
@@ -165,6 +171,8 @@ def env_table(env: str, rows: Sequence[Row], oracle: tuple[list[Row], str | None
     if target is not None:
         head.append(f"env steps to {target:g} (per seed)")
     head += ["wall time per run", "env steps/s"]
+    if any(run.peak_rss_mb is not None for row in rows for run in row.runs):
+        head.append("peak memory")
     lines = [f"| {' | '.join(head)} |", f"|{'---|' * len(head)}"]
     for row in rows:
         finals = row.finals
@@ -196,6 +204,9 @@ def env_table(env: str, rows: Sequence[Row], oracle: tuple[list[Row], str | None
             cells.append(", ".join("never" if r is None else _fmt_steps(r) for r in reached))
         walls = np.array([run.wall_time for run in row.runs])
         cells += [_fmt_time(walls.mean()), f"{np.mean([row.budget / w for w in walls]):.0f}"]
+        if "peak memory" in head:
+            peaks = [run.peak_rss_mb for run in row.runs if run.peak_rss_mb is not None]
+            cells.append(_fmt_memory(max(peaks)) if peaks else "")
         lines.append(f"| {' | '.join(cells)} |")
     return "\n".join(lines)
 
@@ -253,6 +264,11 @@ def write_report(out: str | Path, oracles: Sequence[str] = (), targets: Sequence
     sections.append(
         f"Final return: mean of each seed's evaluation curve over the last {FINAL_SHARE:.0%} of its budget; "
         "mean ± std over seeds. Wall time and env steps/s: per run, of the training up to its last checkpoint."
+        + (
+            " Peak memory: the largest resident memory of a training process over the row's runs."
+            if any(run.peak_rss_mb is not None for run in runs)
+            else ""
+        )
     )
     for env, rows in by_env.items():
         oracle = None

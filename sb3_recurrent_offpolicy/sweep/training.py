@@ -11,7 +11,8 @@ rl-zoo3's ``ExperimentManager`` are wrapped while it runs (and restored after):
   ``VecNormalize`` statistics) the env-step count, the learning-rate schedule and the evaluation
   history go on from the checkpoint instead of starting again.
 
-A cell folder holds ``cell.json`` (the cell), ``status.json`` (state, attempts, error, wall time),
+A cell folder holds ``cell.json`` (the cell), ``status.json`` (state, attempts, error, wall time, peak
+memory),
 ``evaluations.npz`` (every evaluation so far, in ``EvalCallback``'s format), ``train.log``, rl-zoo3's
 log folder ``logs/`` and ``checkpoints/``, of which ``checkpoint.json`` names the newest complete one:
 a checkpoint is written into a temporary folder and named there only once complete, so killing a
@@ -51,6 +52,19 @@ def write_json(path: Path, data: dict[str, Any]) -> None:
 
 def read_json(path: Path) -> dict[str, Any]:
     return json.loads(path.read_text()) if path.is_file() else {}
+
+
+def peak_rss_mb() -> float | None:
+    """This process's peak resident memory so far, in MiB (a sweep runs each cell in a fresh worker process).
+
+    ``None`` where the platform does not say (Windows has no ``resource`` module).
+    """
+    try:
+        import resource
+    except ImportError:
+        return None
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss  # KiB on Linux, bytes on macOS
+    return peak / 2**20 if sys.platform == "darwin" else peak / 2**10
 
 
 class CellFolder:
@@ -170,7 +184,9 @@ def _make_callback(folder: CellFolder, manager: Any, eval_callback: Any, wall_be
             if self.saved_at == self.num_timesteps:
                 return
             wall = wall_before + time.time() - self.started
-            state = {"n_timesteps": total, "wall_time": wall}
+            # the largest over the attempts: a resumed attempt's process starts afresh
+            peaks = [peak for peak in (folder.checkpoint.get("peak_rss_mb"), peak_rss_mb()) if peak is not None]
+            state = {"n_timesteps": total, "wall_time": wall, "peak_rss_mb": round(max(peaks), 1) if peaks else None}
             folder.save_checkpoint(self.model, str(manager.env_name), _eval_history(eval_callback), state)
             self.saved_at = self.num_timesteps
 
@@ -341,5 +357,6 @@ def train_cell(
         num_timesteps=record["num_timesteps"],
         n_timesteps=record["n_timesteps"],
         wall_time=record["wall_time"],
+        peak_rss_mb=record.get("peak_rss_mb"),
         error=None,
     )
