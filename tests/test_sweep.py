@@ -258,12 +258,21 @@ def test_report_writes_a_table_per_env_and_curves(tmp_path):
 def test_an_exported_sweep_reports_the_same(tmp_path):
     _fixture(tmp_path / "sw")
     (tmp_path / "sw" / "td3_PendulumV-v0_s0" / "checkpoints").mkdir()  # what export leaves behind
-    assert len(export(tmp_path / "sw", tmp_path / "kept")) == 6
+    unfinished = Cell(algo="rtd3", env="PendulumV-v0", seed=2, n_timesteps=1000, eval_freq=100, eval_episodes=2)
+    running = tmp_path / "sw" / unfinished.name  # left out of the export, and named
+    running.mkdir()
+    (running / "cell.json").write_text(json.dumps(unfinished.to_json()))
+    (running / "status.json").write_text(json.dumps({"state": "running"}))
+    copied, left_out = export(tmp_path / "sw", tmp_path / "kept")
+    assert len(copied) == 6 and left_out == ["rtd3_PendulumV-v0_s2"]
+    assert not (tmp_path / "kept" / "rtd3_PendulumV-v0_s2").exists()
     assert not (tmp_path / "kept" / "td3_PendulumV-v0_s0" / "checkpoints").exists()
     (tmp_path / "kept" / "random_returns.json").write_text((tmp_path / "sw" / "random_returns.json").read_text())
     oracle = ["PendulumV-v0=PendulumOracle-v0"]
     kept, original = write_report(tmp_path / "kept", oracles=oracle), write_report(tmp_path / "sw", oracles=oracle)
-    assert kept.split("\n", 1)[1] == original.split("\n", 1)[1]  # all but the title
+    original, unfinished_section = original.split("\n## Not finished\n")
+    assert "- rtd3_PendulumV-v0_s2: running" in unfinished_section
+    assert kept.split("\n", 1)[1] == original.split("\n", 1)[1]  # all but the title and the unfinished cell
 
 
 def test_report_of_nothing_finished_says_so(tmp_path):

@@ -133,7 +133,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     from sb3_recurrent_offpolicy.sweep.report import export, write_report
 
     if args.command == "export":
-        print(f"exported {len(export(args.out, args.dest))} cells to {args.dest}")
+        copied, left_out = export(args.out, args.dest)
+        print(f"exported {len(copied)} finished cells to {args.dest}")
+        if left_out:
+            print(f"left out {len(left_out)} unfinished: {', '.join(left_out)}")
         return 0
     write_report(args.out, oracles=args.oracle, targets=args.target, random_episodes=args.random_episodes)
     return 0

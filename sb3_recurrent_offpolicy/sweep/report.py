@@ -225,7 +225,8 @@ def plot_env(env: str, rows: Sequence[Row], path: Path, r_random: float | None) 
         steps = row.runs[0].timesteps[:length]
         curves = np.stack([run.returns[:length] for run in row.runs])
         mean, std = curves.mean(axis=0), curves.std(axis=0)
-        ax.plot(steps, mean, label=f"{row.group}, {_fmt_steps(row.budget)} ({len(row.runs)} seeds)")
+        seeds = f"{len(row.runs)} seed" + ("s" if len(row.runs) > 1 else "")
+        ax.plot(steps, mean, label=f"{row.group}, {_fmt_steps(row.budget)} ({seeds})")
         ax.fill_between(steps, mean - std, mean + std, alpha=0.2)
     if r_random is not None:
         ax.axhline(r_random, color="grey", ls=":", label="random actions")
@@ -290,21 +291,25 @@ def write_report(out: str | Path, oracles: Sequence[str] = (), targets: Sequence
     return text
 
 
-def export(out: str | Path, dest: str | Path) -> list[str]:
-    """Copy the small files of every cell under ``out`` (cell, status, evaluations) to ``dest``; return the cell names.
+def export(out: str | Path, dest: str | Path) -> tuple[list[str], list[str]]:
+    """Copy the small files of every finished cell under ``out`` (cell, status, evaluations) to ``dest``.
 
     ``report`` reads a copy as it reads the sweep itself: this is the part of a sweep worth keeping
-    in a repository, without the checkpoints, replay buffers and logs.
+    in a repository, without the checkpoints, replay buffers and logs. Unfinished cells are left out
+    (their evaluations are partial; rerunning the sweep finishes them, and a later export adds them).
+    Returns the names of the cells copied and of those left out.
     """
     out, dest = Path(out), Path(dest)
-    names = []
+    copied, left_out = [], []
     for folder in sorted(p for p in out.iterdir() if p.is_dir()):
         if read_cell(folder) is None:
+            continue
+        if read_json(folder / STATUS_FILE).get("state") != "done":
+            left_out.append(folder.name)
             continue
         target = dest / folder.name
         target.mkdir(parents=True, exist_ok=True)
         for name in (CELL_FILE, STATUS_FILE, EVALUATIONS_FILE):
-            if (folder / name).is_file():
-                shutil.copyfile(folder / name, target / name)
-        names.append(folder.name)
-    return names
+            shutil.copyfile(folder / name, target / name)
+        copied.append(folder.name)
+    return copied, left_out
