@@ -1,8 +1,8 @@
 # The occlusion benchmark's Hopper-V and Hopper-P on a CPU (issue: evidence on the paper's benchmarks): RecurrentTD3
 # with the CPU setting (`--conf-file cpu`, hyperparams/cpu/rtd3.yml) beside SB3 TD3 on the same env (Markovian) and on
 # the full-state oracle, same budget, rl-zoo3's pybullet TD3 setting (hyperparams/baselines/td3.yml). 3 seeds, 300k env
-# steps, 10 deterministic evaluation episodes every 10k steps. Too long for one sitting (about 1.8 h per cell on one
-# core): it runs in parts, e.g.
+# steps, 10 deterministic evaluation episodes every 10k steps. Too long for one sitting (on one core 2.3 h per rtd3
+# cell, 1.7 h per td3 cell): it runs in parts, e.g.
 #   python -m sb3_recurrent_offpolicy.sweep run --spec benchmarks/learning/hopper_cpu.yml --out ../runs/hopper_cpu --only 'rtd3_*_s0'
 #   python -m sb3_recurrent_offpolicy.sweep report ../runs/hopper_cpu --oracle HopperV-v0=HopperOracle-v0 HopperP-v0=HopperOracle-v0
 seeds: [0, 1, 2]
