@@ -16,6 +16,7 @@ import shutil
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -65,6 +66,11 @@ class Row:
         return np.array([run.final() for run in self.runs])
 
 
+def _finished(folder: Path, status: dict[str, Any]) -> bool:
+    """Whether the cell in ``folder`` (its ``status.json`` read as ``status``) trained to its budget."""
+    return status.get("state") == "done" and (folder / EVALUATIONS_FILE).is_file()
+
+
 def load_runs(out: Path) -> tuple[list[Run], list[str]]:
     """The finished cells under ``out``, and a line per unfinished one."""
     runs, unfinished = [], []
@@ -73,7 +79,7 @@ def load_runs(out: Path) -> tuple[list[Run], list[str]]:
         if cell is None:
             continue
         status = read_json(folder / STATUS_FILE)
-        if status.get("state") != "done" or not (folder / EVALUATIONS_FILE).is_file():
+        if not _finished(folder, status):
             steps = status.get("num_timesteps", read_json(folder / CHECKPOINT_FILE).get("num_timesteps", 0))
             unfinished.append(f"{cell.name}: {status.get('state', 'not started')} at {steps} env steps")
             continue
@@ -304,7 +310,7 @@ def export(out: str | Path, dest: str | Path) -> tuple[list[str], list[str]]:
     for folder in sorted(p for p in out.iterdir() if p.is_dir()):
         if read_cell(folder) is None:
             continue
-        if read_json(folder / STATUS_FILE).get("state") != "done":
+        if not _finished(folder, read_json(folder / STATUS_FILE)):
             left_out.append(folder.name)
             continue
         target = dest / folder.name

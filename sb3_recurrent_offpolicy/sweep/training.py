@@ -168,7 +168,7 @@ def _restore_eval_history(eval_callback: Any, history: dict[str, np.ndarray]) ->
     eval_callback.last_mean_reward = means[-1] if means else -np.inf
 
 
-def _make_callback(folder: CellFolder, manager: Any, eval_callback: Any, wall_before: float, total: int, progress: Any):
+def _make_callback(folder: CellFolder, manager: Any, eval_callback: Any, before: dict[str, Any], total: int, progress: Any):
     from stable_baselines3.common.callbacks import BaseCallback
 
     class SweepCallback(BaseCallback):
@@ -183,9 +183,9 @@ def _make_callback(folder: CellFolder, manager: Any, eval_callback: Any, wall_be
         def _save(self) -> None:
             if self.saved_at == self.num_timesteps:
                 return
-            wall = wall_before + time.time() - self.started
+            wall = float(before.get("wall_time", 0.0)) + time.time() - self.started
             # the largest over the attempts: a resumed attempt's process starts afresh
-            peaks = [peak for peak in (folder.checkpoint.get("peak_rss_mb"), peak_rss_mb()) if peak is not None]
+            peaks = [peak for peak in (before.get("peak_rss_mb"), peak_rss_mb()) if peak is not None]
             state = {"n_timesteps": total, "wall_time": wall, "peak_rss_mb": round(max(peaks), 1) if peaks else None}
             folder.save_checkpoint(self.model, str(manager.env_name), _eval_history(eval_callback), state)
             self.saved_at = self.num_timesteps
@@ -266,15 +266,15 @@ def zoo_hooks(folder: CellFolder, progress: Callable[[int], None] | None = None)
             evals = [c for c in self.callbacks if isinstance(c, EvalCallback)]
             if not evals:
                 raise RuntimeError("rl-zoo3 made no EvalCallback for this cell: a sweep cell needs --eval-freq > 0")
-            wall_before = 0.0
+            before: dict[str, Any] = {}  # the earlier attempts' record: their wall time and peak memory
             if self.continue_training:
                 _restore_eval_history(evals[0], folder.evaluations())
-                wall_before = float(folder.checkpoint.get("wall_time", 0.0))
+                before = folder.checkpoint
                 if model.num_timesteps >= total:
                     return None
                 self.n_timesteps = total - model.num_timesteps
                 _continue_count(model)
-            callback = _make_callback(folder, self, evals[0], wall_before, total, progress)
+            callback = _make_callback(folder, self, evals[0], before, total, progress)
             self.callbacks.append(callback)
             for counted in (evals[0], callback):  # evaluations and checkpoints stay on the grid of env steps
                 counted.n_calls = model.num_timesteps // model.n_envs
