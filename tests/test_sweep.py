@@ -135,6 +135,20 @@ def test_a_cell_trains_through_rl_zoo3_and_an_extended_budget_resumes_it(tmp_pat
     assert model.policy.actor.encoder.rnn.hidden_size == 8
 
 
+def test_a_cell_evaluates_a_meta_rl_env_on_its_held_out_tasks(tmp_path):
+    spec = {"algos": ["rtd3"], "envs": ["SemiCircle-v0"], "seeds": [0], "eval_env_kwargs": {"split": "eval"}}
+    (cell,) = cells_from_spec(spec, base={"params": TINY, "n_timesteps": 240, "eval_freq": 120, "eval_episodes": 1})
+    assert cell.eval_env_kwargs == {"split": "'eval'"} and cell.env_kwargs == {}
+    args = cell.train_args("logs", 1)
+    assert args[args.index("--eval-env-kwargs") + 1] == "split:'eval'"
+    folder = CellFolder(tmp_path, cell)
+    folder.claim()
+    assert train_cell(folder, log_output=False)["state"] == "done"
+    (recorded,) = (tmp_path / cell.name / "logs").rglob("args.yml")
+    ran = dict(yaml.unsafe_load(recorded.read_text()))
+    assert ran["eval_env_kwargs"] == {"split": "eval"} and not ran["env_kwargs"]  # training on the train tasks
+
+
 def test_a_failing_training_is_recorded_with_its_error(tmp_path):
     folder = CellFolder(tmp_path, tiny_cell(env="NoSuchEnv-v0", n_timesteps=300))
     folder.claim()

@@ -51,3 +51,28 @@ PendulumP-v0:
   <<: *pendulum
   n_timesteps: 10000
 PendulumOracle-v0: *pendulum
+
+# ---- meta-RL point robots (one episode = one task): the Markovian baseline on SemiCircle-v0 / Wind-v0 (position and
+# done bit; the goal or the wind hidden) and the oracle on the Oracle ids (the task observed). rl-zoo3 has no setting
+# for these envs: here the budget, training ratio, gamma, learning rate, warm-up and exploration noise are those of the
+# recurrent CPU entries (hyperparams/cpu/rtd3.yml), SB3's TD3 default policy delay 2, MLP [256, 256] (the paper's
+# MLP size), batch 256 transitions.
+SemiCircle-v0: &semicircle
+  n_timesteps: 300000
+  policy: MlpPolicy
+  learning_rate: !!float 3e-4
+  gamma: 0.9
+  batch_size: 256
+  buffer_size: 300000
+  learning_starts: 12000
+  train_freq: 3
+  gradient_steps: 1
+  noise_type: normal
+  noise_std: 0.1
+  policy_kwargs: "dict(net_arch=[256, 256])"
+SemiCircleOracle-v0: *semicircle
+Wind-v0: &wind
+  <<: *semicircle
+  learning_starts: 7500
+  gradient_steps: 2
+WindOracle-v0: *wind

@@ -28,6 +28,12 @@ def _run_parser(commands: argparse._SubParsersAction) -> None:
         help="overrides as rl-zoo3's --hyperparams (Python values); policy_kwargs.NAME:VALUE sets one policy kwarg",
     )
     run.add_argument("--env-kwargs", nargs="+", metavar="KEY:VALUE", help="env constructor kwargs, as rl-zoo3's --env-kwargs")
+    run.add_argument(
+        "--eval-env-kwargs",
+        nargs="+",
+        metavar="KEY:VALUE",
+        help="the evaluation env's kwargs, as rl-zoo3's --eval-env-kwargs (split:\"'eval'\": meta-RL held-out tasks)",
+    )
     run.add_argument("--variant", default="", help="a name for this setting (part of the cell folders' names)")
     run.add_argument("--eval-freq", type=int, default=10_000, help="env steps between evaluations (default 10000)")
     run.add_argument("--eval-episodes", type=int, default=10, help="deterministic episodes per evaluation (default 10)")
@@ -84,6 +90,7 @@ def _cells(args: argparse.Namespace) -> list:
         n_timesteps=args.n_timesteps,
         params=parse_params(args.params),
         env_kwargs=parse_params(args.env_kwargs),
+        eval_env_kwargs=parse_params(args.eval_env_kwargs),
         conf_file=args.conf_file,
         eval_freq=args.eval_freq,
         eval_episodes=args.eval_episodes,

@@ -23,6 +23,8 @@ CELL_FILE = "cell.json"
 #: the prefix of a hyperparameter override merged into the entry's ``policy_kwargs`` (``policy_kwargs.rnn_type``)
 POLICY_KWARG_PREFIX = "policy_kwargs."
 _NAME_OK = re.compile(r"^[A-Za-z0-9_.+=-]*$")
+#: the Cell fields that map names to Python expressions (merged, not replaced, by a variant)
+_MAPPINGS = ("params", "env_kwargs", "eval_env_kwargs")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -38,6 +40,9 @@ class Cell:
         a key ``policy_kwargs.NAME`` sets one policy keyword argument, keeping the entry's others
     :param conf_file: rl-zoo3 ``--conf-file`` (``None``: the algorithm's own YAML)
     :param env_kwargs: rl-zoo3 ``--env-kwargs``, ``key -> Python expression``
+    :param eval_env_kwargs: rl-zoo3 ``--eval-env-kwargs``: the evaluation env's kwargs, which replace
+        ``env_kwargs`` there (``{"split": "'eval'"}``: a meta-RL env evaluated on its held-out tasks);
+        empty: the evaluation env is made as the training env
     :param eval_freq: env steps between evaluations (rl-zoo3's ``--eval-freq``)
     :param eval_episodes: deterministic episodes per evaluation
     :param checkpoint_freq: env steps between checkpoints (``0``: at every evaluation)
@@ -51,6 +56,7 @@ class Cell:
     params: Mapping[str, str] = dataclasses.field(default_factory=dict)
     conf_file: str | None = None
     env_kwargs: Mapping[str, str] = dataclasses.field(default_factory=dict)
+    eval_env_kwargs: Mapping[str, str] = dataclasses.field(default_factory=dict)
     eval_freq: int = 10_000
     eval_episodes: int = 10
     checkpoint_freq: int = 0
@@ -66,7 +72,8 @@ class Cell:
                 "then evaluates on the same grid of env steps), or 0 for a checkpoint at every evaluation"
             )
         object.__setattr__(self, "params", dict(self.params))
-        object.__setattr__(self, "env_kwargs", dict(self.env_kwargs))
+        for mapping in _MAPPINGS:
+            object.__setattr__(self, mapping, dict(getattr(self, mapping)))
 
     @property
     def name(self) -> str:
@@ -102,10 +109,11 @@ class Cell:
         args += ["--eval-episodes", str(self.eval_episodes), "-n", str(self.n_timesteps)]
         if self.conf_file:
             args += ["--conf-file", self.conf_file]
-        if self.params:
-            args += ["--hyperparams", *(f"{key}:{value}" for key, value in self.params.items())]
-        if self.env_kwargs:
-            args += ["--env-kwargs", *(f"{key}:{value}" for key, value in self.env_kwargs.items())]
+        flags = {"params": "--hyperparams", "env_kwargs": "--env-kwargs", "eval_env_kwargs": "--eval-env-kwargs"}
+        for field, flag in flags.items():
+            pairs = getattr(self, field)
+            if pairs:
+                args += [flag, *(f"{key}:{value}" for key, value in pairs.items())]
         if trained_agent is not None:
             args += ["-i", str(trained_agent)]
         return args
@@ -146,7 +154,7 @@ def grid(
     """The cells of ``algos x envs x variants x seeds``.
 
     :param variants: ``label -> Cell fields`` (``params``, ``n_timesteps``, ...) that differ from
-        ``common``; ``params`` and ``env_kwargs`` are merged into the common ones. ``None``: one
+        ``common``; ``params``, ``env_kwargs`` and ``eval_env_kwargs`` are merged into the common ones. ``None``: one
         variant, ``""``.
     :param common: Cell fields shared by every cell
     """
@@ -155,7 +163,7 @@ def grid(
     for algo, env, (label, own), seed in itertools.product(algos, envs, variants.items(), seeds):
         own = dict(own)
         fields = {**common, **own}
-        for merged in ("params", "env_kwargs"):
+        for merged in _MAPPINGS:
             fields[merged] = {**common.get(merged, {}), **own.get(merged, {})}
         if isinstance(fields.get("conf_file"), Mapping):  # one hyperparameter file per algorithm
             fields["conf_file"] = fields["conf_file"].get(algo)
@@ -170,27 +178,28 @@ def _unique(cells: list[Cell]) -> list[Cell]:
     return cells
 
 
-SPEC_KEYS = {"algos", "envs", "seeds", "n_timesteps", "params", "env_kwargs", "conf_file", "eval_freq", "eval_episodes"}
-SPEC_KEYS |= {"checkpoint_freq", "variants", "grids"}
+SPEC_KEYS = {"algos", "envs", "seeds", "n_timesteps", "conf_file", "eval_freq", "eval_episodes", "checkpoint_freq"}
+SPEC_KEYS |= {*_MAPPINGS, "variants", "grids"}
 
 
 def cells_from_spec(spec: Mapping[str, Any], base: Mapping[str, Any] | None = None) -> list[Cell]:
     """The cells of a sweep file (a mapping read from YAML).
 
     Top-level keys: ``algos``, ``envs``, ``seeds`` (lists), the common cell fields (``n_timesteps``,
-    ``params``, ``env_kwargs``, ``conf_file``, ``eval_freq``, ``eval_episodes``, ``checkpoint_freq``),
-    and ``variants``: ``label -> fields`` (e.g. ``ctx5: {params: {context_length: 5}}``). Values under
-    ``params``/``env_kwargs`` are YAML values (``history_inputs: oar``), not Python expressions.
-    ``conf_file`` may map algorithms to files (``{td3: baselines/td3.yml}``). ``grids``: a list of
-    such specs, each a grid of its own that inherits the top-level keys, for cells that do not form
-    one grid. ``base`` (the command line's settings) fills what the file does not set.
+    ``params``, ``env_kwargs``, ``eval_env_kwargs``, ``conf_file``, ``eval_freq``, ``eval_episodes``,
+    ``checkpoint_freq``), and ``variants``: ``label -> fields`` (e.g. ``ctx5: {params:
+    {context_length: 5}}``). Values under ``params``, ``env_kwargs`` and ``eval_env_kwargs`` are YAML
+    values (``history_inputs: oar``), not Python expressions. ``conf_file`` may map algorithms to
+    files (``{td3: baselines/td3.yml}``). ``grids``: a list of such specs, each a grid of its own that
+    inherits the top-level keys, for cells that do not form one grid. ``base`` (the command line's
+    settings) fills what the file does not set.
     """
     unknown = set(spec) - SPEC_KEYS
     if unknown:
         raise ValueError(f"Unknown keys in the sweep file: {sorted(unknown)}; the keys are {sorted(SPEC_KEYS)}")
     fields = dict(base or {})
     for key, value in spec.items():
-        if key in ("params", "env_kwargs"):
+        if key in _MAPPINGS:
             fields[key] = {**fields.get(key, {}), **_expressions(value, key)}
         elif key not in ("variants", "grids"):
             fields[key] = value
@@ -205,7 +214,7 @@ def cells_from_spec(spec: Mapping[str, Any], base: Mapping[str, Any] | None = No
         bad = set(own) - (SPEC_KEYS - {"algos", "envs", "seeds", "variants"})
         if bad:
             raise ValueError(f"Variant {label!r} sets {sorted(bad)}: a variant may set the cell fields, not algos/envs/seeds")
-        for key in ("params", "env_kwargs"):
+        for key in _MAPPINGS:
             if key in own:
                 own[key] = _expressions(own[key], f"variant {label!r} {key}")
         variants[str(label)] = own
