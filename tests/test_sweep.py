@@ -318,14 +318,14 @@ def test_a_sweep_file_of_several_grids_with_a_file_per_algorithm():
         cells_from_spec({**spec, "grids": spec["grids"] + spec["grids"][:1]})
 
 
-@pytest.mark.parametrize(
-    "name", ["pendulum", "pendulum_rtd3_ctx16", "pendulum_oa", "discrete", "credit_ratio4", "novel", "hopper_cpu"]
-)
+LEARNING = Path(__file__).resolve().parents[1] / "benchmarks" / "learning"
+
+
+@pytest.mark.parametrize("name", sorted(p.name for p in (LEARNING / "results").iterdir() if p.is_dir()))
 def test_each_committed_result_is_a_cell_of_its_sweep_file(name):
     """Rerunning a benchmark sweep file over (a copy of) its results folder would skip every committed cell."""
-    root = Path(__file__).resolve().parents[1] / "benchmarks" / "learning"
-    cells = {cell.name: cell for cell in cells_from_spec(yaml.safe_load((root / f"{name}.yml").read_text()))}
-    results = sorted(p for p in (root / "results" / name).iterdir() if p.is_dir())
+    cells = {cell.name: cell for cell in cells_from_spec(yaml.safe_load((LEARNING / f"{name}.yml").read_text()))}
+    results = sorted(p for p in (LEARNING / "results" / name).iterdir() if p.is_dir())
     assert results and {p.name for p in results} <= set(cells)
     for folder in results:
         recorded = Cell.from_json(json.loads((folder / "cell.json").read_text()))
