@@ -23,8 +23,8 @@ CELL_FILE = "cell.json"
 #: the prefix of a hyperparameter override merged into the entry's ``policy_kwargs`` (``policy_kwargs.rnn_type``)
 POLICY_KWARG_PREFIX = "policy_kwargs."
 _NAME_OK = re.compile(r"^[A-Za-z0-9_.+=-]*$")
-#: the Cell fields that map names to Python expressions (merged, not replaced, by a variant)
-_MAPPINGS = ("params", "env_kwargs", "eval_env_kwargs")
+#: the Cell fields that map names to Python expressions (merged, not replaced, by a variant) -> their rl-zoo3 flag
+_MAPPINGS = {"params": "--hyperparams", "env_kwargs": "--env-kwargs", "eval_env_kwargs": "--eval-env-kwargs"}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -71,7 +71,6 @@ class Cell:
                 f"checkpoint_freq={self.checkpoint_freq}: use a multiple of eval_freq={self.eval_freq} (a resumed training "
                 "then evaluates on the same grid of env steps), or 0 for a checkpoint at every evaluation"
             )
-        object.__setattr__(self, "params", dict(self.params))
         for mapping in _MAPPINGS:
             object.__setattr__(self, mapping, dict(getattr(self, mapping)))
 
@@ -109,8 +108,7 @@ class Cell:
         args += ["--eval-episodes", str(self.eval_episodes), "-n", str(self.n_timesteps)]
         if self.conf_file:
             args += ["--conf-file", self.conf_file]
-        flags = {"params": "--hyperparams", "env_kwargs": "--env-kwargs", "eval_env_kwargs": "--eval-env-kwargs"}
-        for field, flag in flags.items():
+        for field, flag in _MAPPINGS.items():
             pairs = getattr(self, field)
             if pairs:
                 args += [flag, *(f"{key}:{value}" for key, value in pairs.items())]
