@@ -184,8 +184,8 @@ CheetahGeneralizeEOracle-v0: *generalize
 # rl-zoo3's own POMDP ids (rl-zoo3's MaskVelocityWrapper zeroes the velocities), the head-to-head with sb3-contrib's
 # RecurrentPPO (`--algo ppo_lstm`). Each budget is a quarter of ppo_lstm's. UNVERIFIED here but for what
 # docs/benchmarks.md reports (RecurrentSAC is this package's measured agent on PendulumNoVel-v1, see rsac.yml;
-# MountainCarContinuousNoVel-v0, one seed so far: reaches ppo_lstm's final return, 93.4, at 40k env steps, final
-# 48.3 over 60k-75k, where one of four evaluations collapsed).
+# MountainCarContinuousNoVel-v0, 3 seeds: reaches ppo_lstm's final return, 93.2, at 40k-50k env steps, final
+# 77.5 +- 20.7 over 60k-75k, where one evaluation collapsed on each of two seeds).
 PendulumNoVel-v1:
   <<: *pendulum
   n_timesteps: 25000
