@@ -3,6 +3,7 @@
 # (Pendulum and CartPole 100k env steps, MountainCarContinuous 300k), ours at a quarter of it (25k, 75k). 3 seeds,
 # 10 deterministic evaluation episodes every 2500 env steps (every 5000 on MountainCarContinuous, whose episodes run
 # to 999 steps: at 2500, evaluating would step more than ppo_lstm trains).
+# The `_100k` and `_300k` cells run our entries at ppo_lstm's budget instead (the issue's second column).
 #   python -m sb3_recurrent_offpolicy.sweep run --spec benchmarks/learning/novel.yml --out ../runs/novel
 seeds: [0, 1, 2]
 eval_freq: 2500
@@ -15,3 +16,7 @@ grids:
   - {algos: [rsacd], envs: [CartPoleNoVel-v1], variants: {gamma0.9: {params: {gamma: 0.9}}}}
   # RecurrentTD3: its entry explores with OU noise 0.5 (rl-zoo3's TD3 setting for MountainCarContinuous-v0)
   - {algos: [ppo_lstm, rtd3], envs: [MountainCarContinuousNoVel-v0], eval_freq: 5000}
+  # ours at RecurrentPPO's budget
+  - {algos: [rsac], envs: [PendulumNoVel-v1], variants: {100k: {n_timesteps: 100000}}}
+  - {algos: [rsacd], envs: [CartPoleNoVel-v1], variants: {100k: {n_timesteps: 100000}}}
+  - {algos: [rtd3], envs: [MountainCarContinuousNoVel-v0], eval_freq: 5000, variants: {300k: {n_timesteps: 300000}}}
