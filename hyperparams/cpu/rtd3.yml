@@ -7,7 +7,7 @@
 # The paper's context length, history inputs and step sizes stay; its GRU becomes an LSTM (faster here); the training
 # ratio stays, except where the paper's budget is far beyond 300k steps (Cheetah-Vel).
 # Status: the Hopper-V/-P runs are in docs/benchmarks.md ("Learning: the occlusion benchmark on a CPU"), the
-# Semi-Circle run in "Learning: the meta-RL point robots on a CPU"; the other entries are UNVERIFIED here.
+# Semi-Circle and Wind runs in "Learning: the meta-RL point robots on a CPU"; the other entries are UNVERIFIED here.
 #
 # Conventions as in hyperparams/rtd3.yml (rl-zoo3's): `policy_kwargs` is a Python expression, every other key
 # that rl-zoo3 does not consume goes to RecurrentTD3(...); a training ratio r < 1 is train_freq 1/r, gradient_steps 1.
