@@ -19,6 +19,7 @@ pytest.importorskip("rl_zoo3")
 
 from sb3_recurrent_offpolicy.sweep.cells import Cell, cells_from_spec, grid, parse_params  # noqa: E402
 from sb3_recurrent_offpolicy.sweep.report import export, write_report  # noqa: E402
+from sb3_recurrent_offpolicy.sweep.runner import check_algorithms  # noqa: E402
 from sb3_recurrent_offpolicy.sweep.training import CellFolder, train_cell  # noqa: E402
 
 #: a tiny recurrent setting (PendulumV-v0's entry, smaller): a few seconds per 1000 env steps
@@ -319,6 +320,14 @@ def test_a_sweep_file_of_several_grids_with_a_file_per_algorithm():
 
 
 LEARNING = Path(__file__).resolve().parents[1] / "benchmarks" / "learning"
+
+
+@pytest.mark.parametrize("name", sorted(p.stem for p in LEARNING.glob("*.yml")))
+def test_each_benchmark_sweep_file_builds_its_cells(name):
+    """A sweep file under benchmarks/learning that nobody has run yet still parses into a grid the runner accepts."""
+    cells = cells_from_spec(yaml.safe_load((LEARNING / f"{name}.yml").read_text()))
+    assert cells and len({cell.name for cell in cells}) == len(cells)
+    check_algorithms(cells)
 
 
 @pytest.mark.parametrize("name", sorted(p.name for p in (LEARNING / "results").iterdir() if p.is_dir()))
