@@ -324,9 +324,12 @@ LEARNING = Path(__file__).resolve().parents[1] / "benchmarks" / "learning"
 
 @pytest.mark.parametrize("name", sorted(p.stem for p in LEARNING.glob("*.yml")))
 def test_each_benchmark_sweep_file_builds_its_cells(name):
-    """A sweep file under benchmarks/learning that nobody has run yet still parses into a grid the runner accepts."""
+    """A sweep file under benchmarks/learning that nobody has run yet still parses into a grid the runner accepts.
+
+    ``cells_from_spec`` itself refuses unknown keys and a cell named twice; ``check_algorithms`` an unknown algorithm.
+    """
     cells = cells_from_spec(yaml.safe_load((LEARNING / f"{name}.yml").read_text()))
-    assert cells and len({cell.name for cell in cells}) == len(cells)
+    assert cells
     check_algorithms(cells)
 
 
