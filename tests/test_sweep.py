@@ -231,26 +231,29 @@ def test_an_unknown_algorithm_is_refused_before_anything_runs(tmp_path):
 
 
 # ---------------------------------------------------------------------- the report
+def _write_cell(out: Path, algo: str, env: str, seed: int, final: float, variant: str = "", peak: float | None = None) -> None:
+    """A finished cell of 1000 env steps, evaluations every 100, whose curve rises to ``final`` by 800."""
+    steps = np.arange(100, 1001, 100)
+    cell = Cell(algo=algo, env=env, seed=seed, variant=variant, n_timesteps=1000, eval_freq=100, eval_episodes=2)
+    folder = out / cell.name
+    folder.mkdir(parents=True)
+    (folder / "cell.json").write_text(json.dumps(cell.to_json()))
+    status = {"state": "done", "n_timesteps": 1000, "wall_time": 100.0}
+    if peak is not None:  # cells trained before the peak memory was recorded have none
+        status["peak_rss_mb"] = peak
+    (folder / "status.json").write_text(json.dumps(status))
+    curve = np.linspace(-1300, final, len(steps))
+    curve[-3:] = final  # the last 20 % of the budget: evaluations at 800, 900 and 1000
+    np.savez(folder / "evaluations.npz", timesteps=steps, results=np.stack([curve, curve], axis=1), ep_lengths=steps * 0)
+
+
 def _fixture(out: Path) -> None:
     """Two agents x 2 seeds on PendulumV-v0 and one oracle agent, 1000 env steps, evaluations every 100."""
-    steps = np.arange(100, 1001, 100)
     finals = {("rtd3", "PendulumV-v0"): [-200.0, -400.0], ("td3", "PendulumV-v0"): [-1000.0, -1100.0]}
     finals[("td3", "PendulumOracle-v0")] = [-150.0, -250.0]
     for (algo, env), values in finals.items():
         for seed, final in enumerate(values):
-            cell = Cell(algo=algo, env=env, seed=seed, n_timesteps=1000, eval_freq=100, eval_episodes=2)
-            folder = out / cell.name
-            folder.mkdir(parents=True)
-            (folder / "cell.json").write_text(json.dumps(cell.to_json()))
-            status = {"state": "done", "n_timesteps": 1000, "wall_time": 100.0}
-            if algo == "rtd3":  # cells trained before the peak memory was recorded have none
-                status["peak_rss_mb"] = 900.0 + 300 * seed
-            (folder / "status.json").write_text(json.dumps(status))
-            curve = np.linspace(-1300, final, len(steps))
-            curve[-3:] = final  # the last 20 % of the budget: evaluations at 800, 900 and 1000
-            np.savez(
-                folder / "evaluations.npz", timesteps=steps, results=np.stack([curve, curve], axis=1), ep_lengths=steps * 0
-            )
+            _write_cell(out, algo, env, seed, final, peak=900.0 + 300 * seed if algo == "rtd3" else None)
     (out / "random_returns.json").write_text(json.dumps({"PendulumV-v0 x10": -1300.0}))
 
 
@@ -290,10 +293,35 @@ def test_an_exported_sweep_reports_the_same(tmp_path):
     assert kept.split("\n", 1)[1] == original.split("\n", 1)[1]  # all but the title and the unfinished cell
 
 
+def test_report_compares_another_sweeps_cells_labelled_by_their_folder(tmp_path):
+    """A variant sweep is measured against the baselines and the oracle of another sweep, never merged with them."""
+    base, variants = tmp_path / "base", tmp_path / "variants"
+    _fixture(base)
+    _write_cell(variants, "rtd3", "PendulumV-v0", 0, -300.0, variant="oar")
+    (variants / "random_returns.json").write_text((base / "random_returns.json").read_text())
+    text = write_report(variants, oracles=["PendulumV-v0=PendulumOracle-v0"], compare=[base])
+    assert "Compared: the finished cells of base" in text
+    rows = [line for line in text.split("## PendulumV-v0")[1].splitlines() if line.startswith("| ") and "---" not in line]
+    assert [row.split(" | ")[0] for row in rows[1:]] == ["| rtd3 (base)", "| rtd3_oar", "| td3 (base)"]
+    # (-300 + 1300) / (-200 + 1300): the compared oracle's best group, named with its folder
+    assert rows[2].startswith("| rtd3_oar | 1 | 1k | -300.0 ± 0.0 | -300.0 | 0.91 ± 0.00 | 0.91 | td3 (base) -200.0 |")
+    assert rows[1].startswith("| rtd3 (base) | 2 | 1k | -300.0 ± 100.0 | -200.0, -400.0 | 0.91 ± 0.09 |")
+    # the compared sweep's other envs get no table and no curves; the oracle can be named by its label
+    assert "## PendulumOracle-v0" not in text and not (variants / "curves_PendulumOracle-v0.png").exists()
+    named = write_report(variants, oracles=["PendulumV-v0=PendulumOracle-v0:td3 (base)"], compare=[base])
+    assert named == text
+    refused = (([base, base], "label their rows alike"), ([variants], "alike"), ([tmp_path / "no"], "not a folder"))
+    for compare, message in refused:
+        with pytest.raises(ValueError, match=message):
+            write_report(variants, compare=compare)
+
+
 def test_report_of_nothing_finished_says_so(tmp_path):
     (tmp_path / "sw").mkdir()
     with pytest.raises(ValueError, match="No finished cell"):
         write_report(tmp_path / "sw")
+    with pytest.raises(ValueError, match="is not a folder"):
+        write_report(tmp_path / "typo")
 
 
 def test_a_sweep_file_of_several_grids_with_a_file_per_algorithm():

@@ -78,6 +78,14 @@ def _report_parser(commands: argparse._SubParsersAction) -> None:
         help="also report the env steps at which each seed's evaluation first reached VALUE on ENV",
     )
     report.add_argument("--random-episodes", type=int, default=10, help="episodes of uniform random actions for R_random")
+    report.add_argument(
+        "--compare",
+        nargs="+",
+        default=[],
+        metavar="DIR",
+        help="other sweeps' folders whose finished cells join the tables of out's envs (and can be the oracle), "
+        "labelled '<group> (<folder name>)'",
+    )
     export = commands.add_parser(
         "export", help="copy each cell's small files (cell, status, evaluations) to DEST, which `report DEST` reads"
     )
@@ -145,7 +153,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         if left_out:
             print(f"left out {len(left_out)} unfinished: {', '.join(left_out)}")
         return 0
-    write_report(args.out, oracles=args.oracle, targets=args.target, random_episodes=args.random_episodes)
+    try:
+        write_report(
+            args.out, oracles=args.oracle, targets=args.target, random_episodes=args.random_episodes, compare=args.compare
+        )
+    except ValueError as error:
+        raise SystemExit(f"sweep report: {error}") from None
     return 0
 
 

@@ -6,7 +6,9 @@ mean and standard deviation over its seeds. The normalised score is
 ``(R - R_random) / (R_oracle - R_random)``, with ``R_random`` the mean return of uniform random
 actions and ``R_oracle`` the final return of the oracle env's cells trained for the same budget
 (the best group there, or the one named). On tasks with a success metric (``is_success``), the
-success rate is reported beside the return.
+success rate is reported beside the return. Cells of other sweeps can join the tables as a
+comparison (``compare``): their rows are labelled with their sweep's folder, so that two sweeps'
+settings of one algorithm never merge into one row.
 """
 
 from __future__ import annotations
@@ -40,6 +42,12 @@ class Run:
     successes: np.ndarray | None
     wall_time: float
     peak_rss_mb: float | None = None  # the training process's peak resident memory (cells run before it was recorded: None)
+    source: str = ""  # the compared sweep's folder name ("": the reported sweep's own cell)
+
+    @property
+    def group(self) -> str:
+        """The row label: the cell's group, with the compared sweep it comes from."""
+        return f"{self.cell.group} ({self.source})" if self.source else self.cell.group
 
     def final(self, curve: np.ndarray | None = None) -> float:
         """Mean of ``curve`` (the returns) over the evaluations in the last 20 % of the budget."""
@@ -71,8 +79,8 @@ def _finished(folder: Path, status: dict[str, Any]) -> bool:
     return status.get("state") == "done" and (folder / EVALUATIONS_FILE).is_file()
 
 
-def load_runs(out: Path) -> tuple[list[Run], list[str]]:
-    """The finished cells under ``out``, and a line per unfinished one."""
+def load_runs(out: Path, source: str = "") -> tuple[list[Run], list[str]]:
+    """The finished cells under ``out`` (labelled ``source``), and a line per unfinished one."""
     runs, unfinished = [], []
     for folder in sorted(p for p in out.iterdir() if p.is_dir()):
         cell = read_cell(folder)
@@ -94,6 +102,7 @@ def load_runs(out: Path) -> tuple[list[Run], list[str]]:
                     successes,
                     status["wall_time"],
                     status.get("peak_rss_mb"),
+                    source,
                 )
             )
     return runs, unfinished
@@ -103,7 +112,7 @@ def rows_of(runs: Sequence[Run]) -> dict[str, list[Row]]:
     """env -> its rows, ordered by group then budget."""
     rows: dict[tuple[str, str, int], Row] = {}
     for run in runs:
-        key = (run.cell.env, run.cell.group, run.budget)
+        key = (run.cell.env, run.group, run.budget)
         rows.setdefault(key, Row(*key)).runs.append(run)
     by_env: dict[str, list[Row]] = {}
     for key in sorted(rows):
@@ -249,20 +258,50 @@ def _file_name(env: str) -> str:
     return "curves_" + re.sub(r"[^A-Za-z0-9_.-]", "_", env) + ".png"
 
 
-def write_report(out: str | Path, oracles: Sequence[str] = (), targets: Sequence[str] = (), random_episodes: int = 10) -> str:
+def _compared_runs(out: Path, compare: Sequence[str | Path]) -> list[Run]:
+    """The finished cells of the sweeps in ``compare``, each labelled with its folder's name."""
+    runs: list[Run] = []
+    seen = [out]
+    for folder in map(Path, compare):
+        if not folder.is_dir():
+            raise ValueError(f"compare: {folder} is not a folder; give a sweep's output directory or an exported copy")
+        for other in seen:
+            if folder.resolve() == other.resolve() or folder.name == other.name:
+                raise ValueError(
+                    f"compare: {folder} and {other} would label their rows alike ({folder.name!r}); compare a folder "
+                    "once, and copy one of two same-named sweeps to a folder of another name"
+                )
+        seen.append(folder)
+        runs += load_runs(folder, source=folder.name)[0]
+    return runs
+
+
+def write_report(
+    out: str | Path,
+    oracles: Sequence[str] = (),
+    targets: Sequence[str] = (),
+    random_episodes: int = 10,
+    compare: Sequence[str | Path] = (),
+) -> str:
     """Write ``report.md`` and one ``curves_<env>.png`` per env into ``out``; return the markdown.
 
     :param oracles: ``ENV=ORACLE_ENV`` or ``ENV=ORACLE_ENV:GROUP`` (normalise ENV against ORACLE_ENV's cells)
     :param targets: ``ENV=VALUE`` (report the env steps at which each seed first reached VALUE)
     :param random_episodes: episodes of random actions that estimate ``R_random``
+    :param compare: other sweeps' folders whose finished cells join the tables of the envs ``out`` has
+        and can be the oracle, labelled ``<group> (<folder name>)`` (e.g. the baselines a variant sweep is
+        measured against); their other envs get no table
     """
     out = Path(out)
+    if not out.is_dir():
+        raise ValueError(f"{out} is not a folder: give a sweep's output directory (--out of sweep run) or an exported copy")
     runs, unfinished = load_runs(out)
     if not runs:
         raise ValueError(
             f"No finished cell under {out}: run the sweep first (python -m sb3_recurrent_offpolicy.sweep run ...)"
         )
-    by_env = rows_of(runs)
+    own_envs = {run.cell.env for run in runs}
+    by_env = rows_of(runs + _compared_runs(out, compare))
     oracle_of = {
         env: value.partition(":") for env, value in parse_pairs(oracles, "=", "ENV=ORACLE_ENV[:GROUP] (--oracle)").items()
     }
@@ -277,7 +316,12 @@ def write_report(out: str | Path, oracles: Sequence[str] = (), targets: Sequence
             else ""
         )
     )
+    if compare:
+        names = ", ".join(Path(folder).name for folder in compare)
+        sections.append(f"Compared: the finished cells of {names}, labelled with their folder's name.")
     for env, rows in by_env.items():
+        if env not in own_envs:
+            continue
         oracle = None
         r_random = None
         if env in oracle_of:
