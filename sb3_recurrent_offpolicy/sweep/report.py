@@ -318,7 +318,7 @@ def write_report(
     )
     if compare:
         names = ", ".join(Path(folder).name for folder in compare)
-        sections.append(f"Compared: the finished cells of {names}, labelled with their folder's name.")
+        sections += ["", f"Compared: the finished cells of {names}, labelled with their folder's name."]
     for env, rows in by_env.items():
         if env not in own_envs:
             continue
