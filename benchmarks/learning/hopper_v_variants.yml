@@ -1,13 +1,16 @@
 # Hopper-V design factors at the CPU setting's cost (issue: evidence on the paper's benchmarks): the CPU setting
-# (`--conf-file cpu`: LSTM 64, MLP [64, 64], `oa`, 16 windows of 64 steps) reaches 0.17 of the oracle on HopperV-v0
-# by 300k steps (hopper_cpu.yml), against the 0.3 asked. Each variant changes one factor the paper names and keeps
-# the 1024 transitions per update, so a cell costs what a hopper_cpu.yml cell costs (about 2.3 h on one core):
+# (`--conf-file cpu`: LSTM 64, MLP [64, 64], `oa`, 16 windows of 64 steps) reaches 0.16 of the oracle on HopperV-v0
+# by 300k steps (hopper_cpu.yml, mean of 3 seeds), against the 0.3 asked. Each variant changes one factor the
+# paper names and keeps the 1024 transitions per update, so a cell costs what a hopper_cpu.yml cell costs (about
+# 2.3 h on one core):
 #   oar    the previous reward joins the history inputs (the paper's oa -> oar ablation: x1.3 on Walker-P)
 #   ctx16  context 16 with 64 windows (the paper's shorter-context ablation: 64 -> 5 gave x2.2 on Walker-V)
 # Same protocol as hopper_cpu.yml: 300k env steps, 10 deterministic episodes every 10k; the oracle and the
 # Markovian TD3 are hopper_cpu.yml's. A first pass runs seed 0 of each variant:
 #   python -m sb3_recurrent_offpolicy.sweep run --spec benchmarks/learning/hopper_v_variants.yml --out ../runs/hopper_v --only '*_s0'
-#   python -m sb3_recurrent_offpolicy.sweep report ../runs/hopper_v
+#   python -m sb3_recurrent_offpolicy.sweep report ../runs/hopper_v --compare benchmarks/learning/results/hopper_cpu \
+#       --oracle HopperV-v0=HopperOracle-v0
+# (the report's rows '(hopper_cpu)' are hopper_cpu.yml's cells: the CPU setting, the Markovian TD3, the oracle).
 algos: [rtd3]
 envs: [HopperV-v0]
 seeds: [0, 1, 2]
