@@ -147,18 +147,18 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0 if all(status.get("state") == "done" for status in statuses.values()) else 1
     from sb3_recurrent_offpolicy.sweep.report import export, write_report
 
-    if args.command == "export":
-        copied, left_out = export(args.out, args.dest)
-        print(f"exported {len(copied)} finished cells to {args.dest}")
-        if left_out:
-            print(f"left out {len(left_out)} unfinished: {', '.join(left_out)}")
-        return 0
     try:
+        if args.command == "export":
+            copied, left_out = export(args.out, args.dest)
+            print(f"exported {len(copied)} finished cells to {args.dest}")
+            if left_out:
+                print(f"left out {len(left_out)} unfinished: {', '.join(left_out)}")
+            return 0
         write_report(
             args.out, oracles=args.oracle, targets=args.target, random_episodes=args.random_episodes, compare=args.compare
         )
     except ValueError as error:
-        raise SystemExit(f"sweep report: {error}") from None
+        raise SystemExit(f"sweep {args.command}: {error}") from None
     return 0
 
 

@@ -79,13 +79,18 @@ def _finished(folder: Path, status: dict[str, Any]) -> bool:
     return status.get("state") == "done" and (folder / EVALUATIONS_FILE).is_file()
 
 
+def _cell_folders(out: Path) -> list[tuple[Path, Cell]]:
+    """The cell folders under ``out`` (sorted) with their cells; other folders are skipped."""
+    if not out.is_dir():
+        raise ValueError(f"{out} is not a folder: give a sweep's output directory (--out of sweep run) or an exported copy")
+    found = ((folder, read_cell(folder)) for folder in sorted(p for p in out.iterdir() if p.is_dir()))
+    return [(folder, cell) for folder, cell in found if cell is not None]
+
+
 def load_runs(out: Path, source: str = "") -> tuple[list[Run], list[str]]:
     """The finished cells under ``out`` (labelled ``source``), and a line per unfinished one."""
     runs, unfinished = [], []
-    for folder in sorted(p for p in out.iterdir() if p.is_dir()):
-        cell = read_cell(folder)
-        if cell is None:
-            continue
+    for folder, cell in _cell_folders(out):
         status = read_json(folder / STATUS_FILE)
         if not _finished(folder, status):
             steps = status.get("num_timesteps", read_json(folder / CHECKPOINT_FILE).get("num_timesteps", 0))
@@ -263,8 +268,6 @@ def _compared_runs(out: Path, compare: Sequence[str | Path]) -> list[Run]:
     runs: list[Run] = []
     seen = [out]
     for folder in map(Path, compare):
-        if not folder.is_dir():
-            raise ValueError(f"compare: {folder} is not a folder; give a sweep's output directory or an exported copy")
         for other in seen:
             if folder.resolve() == other.resolve() or folder.name == other.name:
                 raise ValueError(
@@ -293,8 +296,6 @@ def write_report(
         measured against); their other envs get no table
     """
     out = Path(out)
-    if not out.is_dir():
-        raise ValueError(f"{out} is not a folder: give a sweep's output directory (--out of sweep run) or an exported copy")
     runs, unfinished = load_runs(out)
     if not runs:
         raise ValueError(
@@ -351,9 +352,7 @@ def export(out: str | Path, dest: str | Path) -> tuple[list[str], list[str]]:
     """
     out, dest = Path(out), Path(dest)
     copied, left_out = [], []
-    for folder in sorted(p for p in out.iterdir() if p.is_dir()):
-        if read_cell(folder) is None:
-            continue
+    for folder, _ in _cell_folders(out):
         if not _finished(folder, read_json(folder / STATUS_FILE)):
             left_out.append(folder.name)
             continue
