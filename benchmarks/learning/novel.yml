@@ -1,8 +1,8 @@
 # The head-to-head with sb3-contrib's RecurrentPPO on rl-zoo3's own POMDP ids (velocities masked), each agent with
 # its own rl-zoo3 entry as typed (`python -m rl_zoo3.train --algo ALGO --env ENV`): ppo_lstm at its budget
-# (Pendulum and CartPole 100k env steps, MountainCarContinuous 300k), ours at a quarter of it (25k, 75k). 3 seeds,
-# 10 deterministic evaluation episodes every 2500 env steps (every 5000 on MountainCarContinuous, whose episodes run
-# to 999 steps: at 2500, evaluating would step more than ppo_lstm trains).
+# (Pendulum and CartPole 100k env steps, MountainCarContinuous 300k, MountainCar 1M), ours at a quarter of it (25k,
+# 75k, 250k). 3 seeds, 10 deterministic evaluation episodes every 2500 env steps (every 5000 on MountainCarContinuous,
+# whose episodes run to 999 steps: at 2500, evaluating would step more than ppo_lstm trains; every 10k on MountainCar).
 # The `_100k` and `_300k` cells run our entries at ppo_lstm's budget instead (the issue's second column).
 #   python -m sb3_recurrent_offpolicy.sweep run --spec benchmarks/learning/novel.yml --out ../runs/novel
 seeds: [0, 1, 2]
@@ -16,6 +16,8 @@ grids:
   - {algos: [rsacd], envs: [CartPoleNoVel-v1], variants: {gamma0.9: {params: {gamma: 0.9}}}}
   # RecurrentTD3: its entry explores with OU noise 0.5 (rl-zoo3's TD3 setting for MountainCarContinuous-v0)
   - {algos: [ppo_lstm, rtd3], envs: [MountainCarContinuousNoVel-v0], eval_freq: 5000}
+  # MountainCarNoVel-v0 (discrete, 200-step episodes): ppo_lstm's budget is 1M, ours 250k; 10 episodes every 10k
+  - {algos: [ppo_lstm, rsacd], envs: [MountainCarNoVel-v0], eval_freq: 10000}
   # ours at RecurrentPPO's budget
   - {algos: [rsac], envs: [PendulumNoVel-v1], variants: {100k: {n_timesteps: 100000}}}
   - {algos: [rsacd], envs: [CartPoleNoVel-v1], variants: {100k: {n_timesteps: 100000}}}
