@@ -1,0 +1,22 @@
+# Hopper-P steadiness at the CPU setting's cost (issue: evidence on the paper's benchmarks): the CPU setting
+# (`--conf-file cpu`: LSTM 64, MLP [64, 64], `oa`, 16 windows of 64 steps) reaches 0.67 of the oracle on HopperP-v0
+# by 300k steps (hopper_cpu.yml, mean of 3 seeds), against the 0.7 asked, and 0.65 on the full state
+# (hopper_oracle_rtd3.yml): it learns to hop at TD3's pace but falls back often, so the lever is the setting's
+# steadiness, not memory. The variant keeps the 1024 transitions per update, so a cell costs what a hopper_cpu.yml
+# cell costs (about 2.3 h on one core):
+#   ctx16  context 16 with 64 windows: 4x as many independent starts per batch (TD3 samples 256 independent
+#          transitions); Hopper-P needs little memory (the velocities are two positions apart)
+# Same protocol as hopper_cpu.yml: 300k env steps, 10 deterministic episodes every 10k; the oracle and the
+# Markovian TD3 are hopper_cpu.yml's. A first pass runs seed 0:
+#   python -m sb3_recurrent_offpolicy.sweep run --spec benchmarks/learning/hopper_p_variants.yml --out ../runs/hopper_p --only '*_s0'
+#   python -m sb3_recurrent_offpolicy.sweep report ../runs/hopper_p --compare benchmarks/learning/results/hopper_cpu \
+#       --oracle HopperP-v0=HopperOracle-v0
+algos: [rtd3]
+envs: [HopperP-v0]
+seeds: [0, 1, 2]
+n_timesteps: 300000
+eval_freq: 10000
+eval_episodes: 10
+conf_file: {rtd3: cpu}
+variants:
+  ctx16: {params: {context_length: 16, batch_size: 64}}
