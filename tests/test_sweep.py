@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -17,11 +18,13 @@ import yaml
 pytest.importorskip("ray")
 pytest.importorskip("rl_zoo3")
 
-from sb3_recurrent_offpolicy.sweep.cells import Cell, cells_from_spec, grid, parse_params  # noqa: E402
+from sb3_recurrent_offpolicy.sweep.cells import Cell, cells_from_spec, grid, parse_params, report_settings  # noqa: E402
 from sb3_recurrent_offpolicy.sweep.report import export, write_report  # noqa: E402
 from sb3_recurrent_offpolicy.sweep.runner import check_algorithms  # noqa: E402
 from sb3_recurrent_offpolicy.sweep.training import CellFolder, train_cell  # noqa: E402
 
+#: the benchmark sweep files and their committed results
+LEARNING = Path(__file__).resolve().parents[1] / "benchmarks" / "learning"
 #: a tiny recurrent setting (PendulumV-v0's entry, smaller): a few seconds per 1000 env steps
 TINY = {
     "learning_starts": "100",
@@ -92,6 +95,31 @@ def test_sweep_file_values_become_python_expressions():
 def test_bad_sweep_files_are_clear_errors(spec, message):
     with pytest.raises(ValueError, match=message):
         cells_from_spec(spec)
+
+
+@pytest.mark.parametrize(
+    "report, message",
+    [
+        ({"oracl": ["A=B"]}, "Unknown keys under report"),
+        ({"oracle": "A=B"}, "oracle must be a list of strings"),
+        ({"random_episodes": "20"}, "random_episodes must be an integer"),
+        (["--oracle"], "report must be a mapping"),
+    ],
+)
+def test_bad_report_settings_are_clear_errors(report, message):
+    with pytest.raises(ValueError, match=message):
+        report_settings({"algos": ["rtd3"], "envs": ["E"], "seeds": [0], "report": report})
+
+
+def test_report_settings_belong_to_the_top_level_of_a_sweep_file():
+    spec = {"algos": ["rtd3"], "envs": ["E"], "seeds": [0], "report": {"target": ["E=1"], "random_episodes": 5}}
+    assert [c.name for c in cells_from_spec(spec)] == ["rtd3_E_s0"]  # no cell field
+    assert report_settings(spec) == {"target": ["E=1"], "random_episodes": 5}
+    assert report_settings({"algos": ["rtd3"]}) == {}
+    with pytest.raises(ValueError, match="not to one of its grids"):
+        cells_from_spec({"seeds": [0], "grids": [{"algos": ["rtd3"], "envs": ["E"], "report": {}}]})
+    with pytest.raises(ValueError, match="grids or report"):
+        cells_from_spec({**spec, "variants": {"v": {"report": {}}}})
 
 
 def test_bad_params_and_checkpoint_freq_are_clear_errors():
@@ -316,6 +344,43 @@ def test_report_compares_another_sweeps_cells_labelled_by_their_folder(tmp_path)
             write_report(variants, compare=compare)
 
 
+def test_report_reads_its_settings_from_the_sweep_file_and_a_flag_replaces_one(tmp_path, capsys):
+    from sb3_recurrent_offpolicy.sweep.__main__ import main
+
+    _fixture(tmp_path / "sw")
+    spec = tmp_path / "sweep.yml"
+    spec.write_text(
+        yaml.safe_dump({"algos": ["rtd3"], "envs": ["PendulumV-v0"], "seeds": [0], "report": {
+            "oracle": ["PendulumV-v0=PendulumOracle-v0"], "target": ["PendulumV-v0=-500"]}})
+    )  # fmt: skip
+    assert main(["report", str(tmp_path / "sw"), "--spec", str(spec)]) == 0
+    expected = write_report(tmp_path / "sw", oracles=["PendulumV-v0=PendulumOracle-v0"], targets=["PendulumV-v0=-500"])
+    main(["report", str(tmp_path / "sw"), "--spec", str(spec), "--target", "PendulumV-v0=-250"])
+    replaced = (tmp_path / "sw" / "report.md").read_text()
+    assert replaced == write_report(tmp_path / "sw", oracles=["PendulumV-v0=PendulumOracle-v0"], targets=["PendulumV-v0=-250"])
+    assert replaced != expected and "oracle: PendulumOracle-v0" in replaced
+    for bad, message in ((tmp_path / "none.yml", "no sweep file"), (tmp_path / "list.yml", "must be a YAML mapping")):
+        if bad.name == "list.yml":
+            bad.write_text("- rtd3\n")
+        with pytest.raises(SystemExit, match=message):
+            main(["report", str(tmp_path / "sw"), "--spec", str(bad)])
+
+
+@pytest.mark.parametrize("name", sorted(p.name for p in (LEARNING / "results").iterdir() if p.is_dir()))
+def test_each_committed_report_is_what_its_sweep_files_settings_give(name, tmp_path, monkeypatch):
+    """``report benchmarks/learning/results/NAME --spec benchmarks/learning/NAME.yml`` rewrites the committed report.
+
+    The normalisation, targets and comparisons are in the sweep file and nowhere else, so no command written in
+    the docs can drift from the committed tables.
+    """
+    from sb3_recurrent_offpolicy.sweep.__main__ import main
+
+    shutil.copytree(LEARNING / "results" / name, tmp_path / name)
+    monkeypatch.chdir(LEARNING.parents[1])  # the sweep files' --compare folders are relative to the repository
+    assert main(["report", str(tmp_path / name), "--spec", str(LEARNING / f"{name}.yml")]) == 0
+    assert (tmp_path / name / "report.md").read_text() == (LEARNING / "results" / name / "report.md").read_text()
+
+
 def test_report_of_nothing_finished_says_so(tmp_path):
     (tmp_path / "sw").mkdir()
     with pytest.raises(ValueError, match="No finished cell"):
@@ -345,9 +410,6 @@ def test_a_sweep_file_of_several_grids_with_a_file_per_algorithm():
     assert cells[2].conf_file == "baselines/td3.yml" and cells[2].n_timesteps == 500 and cells[2].params == {}
     with pytest.raises(ValueError, match="twice"):
         cells_from_spec({**spec, "grids": spec["grids"] + spec["grids"][:1]})
-
-
-LEARNING = Path(__file__).resolve().parents[1] / "benchmarks" / "learning"
 
 
 @pytest.mark.parametrize("name", sorted(p.stem for p in LEARNING.glob("*.yml")))

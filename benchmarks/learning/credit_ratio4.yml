@@ -4,7 +4,7 @@
 # DQN on 5 runs at the same ratio (hyperparams/baselines/dqn.yml with train_freq 4). The settings spelled out are the
 # keyword arguments of the (deleted) benchmarks/learning.py, which ran them.
 #   python -m sb3_recurrent_offpolicy.sweep run --spec benchmarks/learning/credit_ratio4.yml --out OUT
-#   python -m sb3_recurrent_offpolicy.sweep report OUT
+#   python -m sb3_recurrent_offpolicy.sweep report OUT --spec benchmarks/learning/credit_ratio4.yml
 seeds: [0]
 conf_file: {dqn: hyperparams/baselines/dqn.yml}
 grids:

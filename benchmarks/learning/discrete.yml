@@ -5,7 +5,7 @@
 # windows, history o, fixed temperature, gamma 0.99, batch 32) with RNN 64 and MLP [64, 64], the frame flattened
 # (MlpLstmPolicy), learning rate 1e-3 and tau 0.05 for a budget of 10^4-10^5 env steps.
 #   python -m sb3_recurrent_offpolicy.sweep run --spec benchmarks/learning/discrete.yml --out OUT
-#   python -m sb3_recurrent_offpolicy.sweep report OUT --target CartPoleV-v0=200 DelayedCatch-v0=4.5
+#   python -m sb3_recurrent_offpolicy.sweep report OUT --spec benchmarks/learning/discrete.yml
 seeds: [0, 1, 2]
 eval_freq: 2000
 eval_episodes: 20
@@ -73,3 +73,8 @@ grids:
     eval_freq: 3000
     params: {<<: *ratio1, td_lambda: 0.95}
     variants: {runs5-ratio1-lambda: {n_timesteps: 30000}}
+# what `sweep report OUT --spec` this file reads: the report's normalisation, targets and comparisons
+report:
+  target:
+    - CartPoleV-v0=200
+    - DelayedCatch-v0=4.5

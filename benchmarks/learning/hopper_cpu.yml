@@ -4,7 +4,7 @@
 # steps, 10 deterministic evaluation episodes every 10k steps. Too long for one sitting (on one core 2.3 h per rtd3
 # cell, 1.7 h per td3 cell): it runs in parts, e.g.
 #   python -m sb3_recurrent_offpolicy.sweep run --spec benchmarks/learning/hopper_cpu.yml --out ../runs/hopper_cpu --only 'rtd3_*_s0'
-#   python -m sb3_recurrent_offpolicy.sweep report ../runs/hopper_cpu --oracle HopperV-v0=HopperOracle-v0 HopperP-v0=HopperOracle-v0
+#   python -m sb3_recurrent_offpolicy.sweep report ../runs/hopper_cpu --spec benchmarks/learning/hopper_cpu.yml
 seeds: [0, 1, 2]
 n_timesteps: 300000
 eval_freq: 10000
@@ -15,3 +15,8 @@ grids:
     envs: [HopperV-v0, HopperP-v0]
   - algos: [td3]
     envs: [HopperOracle-v0, HopperV-v0, HopperP-v0]
+# what `sweep report OUT --spec` this file reads: the report's normalisation, targets and comparisons
+report:
+  oracle:
+    - HopperV-v0=HopperOracle-v0
+    - HopperP-v0=HopperOracle-v0

@@ -6,8 +6,7 @@
 # Same protocol as hopper_cpu.yml: 300k env steps, 10 deterministic episodes every 10k steps, about 2.3 h per cell on
 # one core:
 #   python -m sb3_recurrent_offpolicy.sweep run --spec benchmarks/learning/hopper_oracle_rtd3.yml --out ../runs/hopper_oracle_rtd3 --only '*_s0'
-#   python -m sb3_recurrent_offpolicy.sweep report ../runs/hopper_oracle_rtd3 --compare benchmarks/learning/results/hopper_cpu \
-#       --oracle "HopperOracle-v0=HopperOracle-v0:td3 (hopper_cpu)"
+#   python -m sb3_recurrent_offpolicy.sweep report ../runs/hopper_oracle_rtd3 --spec benchmarks/learning/hopper_oracle_rtd3.yml
 algos: [rtd3]
 envs: [HopperOracle-v0]
 seeds: [0, 1, 2]
@@ -15,3 +14,9 @@ n_timesteps: 300000
 eval_freq: 10000
 eval_episodes: 10
 conf_file: {rtd3: cpu}
+# what `sweep report OUT --spec` this file reads: the report's normalisation, targets and comparisons
+report:
+  compare:
+    - benchmarks/learning/results/hopper_cpu
+  oracle:
+    - HopperOracle-v0=HopperOracle-v0:td3 (hopper_cpu)

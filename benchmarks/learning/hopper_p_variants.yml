@@ -9,8 +9,7 @@
 # Same protocol as hopper_cpu.yml: 300k env steps, 10 deterministic episodes every 10k; the oracle and the
 # Markovian TD3 are hopper_cpu.yml's. A first pass runs seed 0:
 #   python -m sb3_recurrent_offpolicy.sweep run --spec benchmarks/learning/hopper_p_variants.yml --out ../runs/hopper_p --only '*_s0'
-#   python -m sb3_recurrent_offpolicy.sweep report ../runs/hopper_p --compare benchmarks/learning/results/hopper_cpu \
-#       --oracle HopperP-v0=HopperOracle-v0
+#   python -m sb3_recurrent_offpolicy.sweep report ../runs/hopper_p --spec benchmarks/learning/hopper_p_variants.yml
 algos: [rtd3]
 envs: [HopperP-v0]
 seeds: [0, 1, 2]
@@ -20,3 +19,9 @@ eval_episodes: 10
 conf_file: {rtd3: cpu}
 variants:
   ctx16: {params: {context_length: 16, batch_size: 64}}
+# what `sweep report OUT --spec` this file reads: the report's normalisation, targets and comparisons
+report:
+  compare:
+    - benchmarks/learning/results/hopper_cpu
+  oracle:
+    - HopperP-v0=HopperOracle-v0

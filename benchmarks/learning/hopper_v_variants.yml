@@ -8,8 +8,7 @@
 # Same protocol as hopper_cpu.yml: 300k env steps, 10 deterministic episodes every 10k; the oracle and the
 # Markovian TD3 are hopper_cpu.yml's. A first pass runs seed 0 of each variant:
 #   python -m sb3_recurrent_offpolicy.sweep run --spec benchmarks/learning/hopper_v_variants.yml --out ../runs/hopper_v --only '*_s0'
-#   python -m sb3_recurrent_offpolicy.sweep report ../runs/hopper_v --compare benchmarks/learning/results/hopper_cpu \
-#       --oracle HopperV-v0=HopperOracle-v0
+#   python -m sb3_recurrent_offpolicy.sweep report ../runs/hopper_v --spec benchmarks/learning/hopper_v_variants.yml
 # (the report's rows '(hopper_cpu)' are hopper_cpu.yml's cells: the CPU setting, the Markovian TD3, the oracle).
 algos: [rtd3]
 envs: [HopperV-v0]
@@ -21,3 +20,9 @@ conf_file: {rtd3: cpu}
 variants:
   oar: {params: {policy_kwargs.history_inputs: oar}}
   ctx16: {params: {context_length: 16, batch_size: 64}}
+# what `sweep report OUT --spec` this file reads: the report's normalisation, targets and comparisons
+report:
+  compare:
+    - benchmarks/learning/results/hopper_cpu
+  oracle:
+    - HopperV-v0=HopperOracle-v0

@@ -22,3 +22,10 @@ grids:
   - {algos: [rsac], envs: [PendulumNoVel-v1], variants: {100k: {n_timesteps: 100000}}}
   - {algos: [rsacd], envs: [CartPoleNoVel-v1], variants: {100k: {n_timesteps: 100000}}}
   - {algos: [rtd3], envs: [MountainCarContinuousNoVel-v0], eval_freq: 5000, variants: {300k: {n_timesteps: 300000}}}
+# what `sweep report OUT --spec` this file reads: the report's normalisation, targets and comparisons
+report:
+  target:
+    - PendulumNoVel-v1=-281.1
+    - CartPoleNoVel-v1=440.9
+    - MountainCarContinuousNoVel-v0=93.2
+    - MountainCarNoVel-v0=-200

@@ -4,7 +4,7 @@
 # the oracle of the normalised score (hyperparams/baselines/{td3,sac}.yml); 3 seeds, 5 deterministic evaluation
 # episodes every 2000 env steps.
 #   python -m sb3_recurrent_offpolicy.sweep run --spec benchmarks/learning/pendulum.yml --out OUT
-#   python -m sb3_recurrent_offpolicy.sweep report OUT --random-episodes 20 --oracle PendulumV-v0=PendulumOracle-v0 \
+#   python -m sb3_recurrent_offpolicy.sweep report OUT --spec benchmarks/learning/pendulum.yml
 #       PendulumP-v0=PendulumOracle-v0 PendulumOracle-v0=PendulumOracle-v0
 seeds: [0, 1, 2]
 eval_freq: 2000
@@ -36,3 +36,10 @@ grids:
   # the oracles at the recurrent agents' budgets
   - {algos: [td3], envs: [PendulumOracle-v0], variants: {30k: {n_timesteps: 30000}}}
   - {algos: [sac], envs: [PendulumOracle-v0], variants: {20k: {n_timesteps: 20000}}}
+# what `sweep report OUT --spec` this file reads: the report's normalisation, targets and comparisons
+report:
+  oracle:
+    - PendulumV-v0=PendulumOracle-v0
+    - PendulumP-v0=PendulumOracle-v0
+    - PendulumOracle-v0=PendulumOracle-v0
+  random_episodes: 20

@@ -4,7 +4,7 @@
 # episodes every 2000 env steps. The settings spelled out are the keyword arguments of the (deleted)
 # benchmarks/learning.py, which ran it.
 #   python -m sb3_recurrent_offpolicy.sweep run --spec benchmarks/learning/pendulum_rtd3_ctx16.yml --out OUT
-#   python -m sb3_recurrent_offpolicy.sweep report OUT
+#   python -m sb3_recurrent_offpolicy.sweep report OUT --spec benchmarks/learning/pendulum_rtd3_ctx16.yml
 algos: [rtd3]
 envs: [PendulumV-v0]
 seeds: [0, 1, 2]
@@ -21,3 +21,10 @@ variants:
       context_length: 16
       learning_starts: 1000
       policy_kwargs: {rnn_hidden_size: 64, net_arch: [64, 64], history_inputs: oar}
+# what `sweep report OUT --spec` this file reads: the report's normalisation, targets and comparisons
+report:
+  compare:
+    - benchmarks/learning/results/pendulum
+  oracle:
+    - PendulumV-v0=PendulumOracle-v0
+  random_episodes: 20

@@ -6,7 +6,7 @@
 # tasks from the eval split (`split: eval`) while training uses the train split; 20 deterministic episodes (tasks)
 # every 5000 env steps.
 #   python -m sb3_recurrent_offpolicy.sweep run --spec benchmarks/learning/point_cpu.yml --out ../runs/point_cpu
-#   python -m sb3_recurrent_offpolicy.sweep report ../runs/point_cpu --oracle SemiCircle-v0=SemiCircleOracle-v0 Wind-v0=WindOracle-v0
+#   python -m sb3_recurrent_offpolicy.sweep report ../runs/point_cpu --spec benchmarks/learning/point_cpu.yml
 seeds: [0, 1, 2]
 n_timesteps: 300000
 eval_freq: 5000
@@ -18,3 +18,8 @@ grids:
     envs: [SemiCircle-v0, Wind-v0]
   - algos: [td3]
     envs: [SemiCircleOracle-v0, SemiCircle-v0, WindOracle-v0, Wind-v0]
+# what `sweep report OUT --spec` this file reads: the report's normalisation, targets and comparisons
+report:
+  oracle:
+    - SemiCircle-v0=SemiCircleOracle-v0
+    - Wind-v0=WindOracle-v0

@@ -6,7 +6,7 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from sb3_recurrent_offpolicy.sweep.cells import cells_from_spec, grid, parse_params, select
+from sb3_recurrent_offpolicy.sweep.cells import REPORT_KEYS, cells_from_spec, grid, parse_params, report_settings, select
 
 
 def _run_parser(commands: argparse._SubParsersAction) -> None:
@@ -64,24 +64,25 @@ def _report_parser(commands: argparse._SubParsersAction) -> None:
     )
     report.add_argument("out", help="the sweep's output directory")
     report.add_argument(
+        "--spec",
+        help="the sweep file: its `report:` settings (oracle, target, compare, random_episodes) are the defaults",
+    )
+    report.add_argument(
         "--oracle",
         nargs="+",
-        default=[],
         metavar="ENV=ORACLE_ENV[:GROUP]",
         help="normalise ENV's returns against the same-budget cells of ORACLE_ENV (the best group, or GROUP)",
     )
     report.add_argument(
         "--target",
         nargs="+",
-        default=[],
         metavar="ENV=VALUE",
         help="also report the env steps at which each seed's evaluation first reached VALUE on ENV",
     )
-    report.add_argument("--random-episodes", type=int, default=10, help="episodes of uniform random actions for R_random")
+    report.add_argument("--random-episodes", type=int, help="episodes of uniform random actions for R_random (default 10)")
     report.add_argument(
         "--compare",
         nargs="+",
-        default=[],
         metavar="DIR",
         help="other sweeps' folders whose finished cells join the tables of out's envs (and can be the oracle), "
         "labelled '<group> (<folder name>)'",
@@ -91,6 +92,28 @@ def _report_parser(commands: argparse._SubParsersAction) -> None:
     )
     export.add_argument("out", help="the sweep's output directory")
     export.add_argument("dest", help="where to copy the summaries (e.g. a folder of the repository)")
+
+
+def _read_spec(path: str) -> dict:
+    import yaml
+
+    try:
+        with open(path) as file:
+            spec = yaml.safe_load(file) or {}
+    except FileNotFoundError:
+        raise ValueError(f"no sweep file {path} (--spec)") from None
+    if not isinstance(spec, dict):
+        raise ValueError(f"the sweep file {path} must be a YAML mapping (algos, envs, seeds, ...)")
+    return spec
+
+
+def _report_settings(args: argparse.Namespace) -> dict:
+    """The report's settings: the sweep file's ``report:`` (``--spec``), each replaced by its flag where given."""
+    settings = report_settings(_read_spec(args.spec)) if args.spec else {}
+    for key in REPORT_KEYS:
+        if getattr(args, key) is not None:
+            settings[key] = getattr(args, key)
+    return settings
 
 
 def _cells(args: argparse.Namespace) -> list:
@@ -105,10 +128,7 @@ def _cells(args: argparse.Namespace) -> list:
         checkpoint_freq=args.checkpoint_freq,
     )
     if args.spec:
-        import yaml
-
-        with open(args.spec) as file:
-            spec = yaml.safe_load(file) or {}
+        spec = _read_spec(args.spec)
         given = {key: getattr(args, key) for key in ("algos", "envs", "seeds") if getattr(args, key)}
         return cells_from_spec({**spec, **given}, base=common)
     missing = [f"--{key}" for key in ("algos", "envs", "seeds") if not getattr(args, key)]
@@ -154,8 +174,13 @@ def main(argv: Sequence[str] | None = None) -> int:
             if left_out:
                 print(f"left out {len(left_out)} unfinished: {', '.join(left_out)}")
             return 0
+        settings = _report_settings(args)
         write_report(
-            args.out, oracles=args.oracle, targets=args.target, random_episodes=args.random_episodes, compare=args.compare
+            args.out,
+            oracles=settings.get("oracle", ()),
+            targets=settings.get("target", ()),
+            random_episodes=settings.get("random_episodes", 10),
+            compare=settings.get("compare", ()),
         )
     except ValueError as error:
         raise SystemExit(f"sweep {args.command}: {error}") from None

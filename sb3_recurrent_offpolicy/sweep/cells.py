@@ -177,7 +177,28 @@ def _unique(cells: list[Cell]) -> list[Cell]:
 
 
 SPEC_KEYS = {"algos", "envs", "seeds", "n_timesteps", "conf_file", "eval_freq", "eval_episodes", "checkpoint_freq"}
-SPEC_KEYS |= {*_MAPPINGS, "variants", "grids"}
+SPEC_KEYS |= {*_MAPPINGS, "variants", "grids", "report"}
+#: the keys of a sweep file's ``report:`` mapping: the defaults of ``sweep report --spec FILE``
+REPORT_KEYS = {"oracle": list, "target": list, "compare": list, "random_episodes": int}
+
+
+def report_settings(spec: Mapping[str, Any]) -> dict[str, Any]:
+    """The report settings a sweep file keeps under ``report:`` (the normalisation and targets its results are read with).
+
+    They live in the sweep file so that the one experiment has one definition; ``sweep report OUT --spec FILE``
+    uses them, and a flag given on the command line replaces the file's.
+    """
+    settings = spec.get("report") or {}
+    if not isinstance(settings, Mapping):
+        raise ValueError(f"report must be a mapping of {sorted(REPORT_KEYS)}, got {settings!r}")
+    unknown = set(settings) - set(REPORT_KEYS)
+    if unknown:
+        raise ValueError(f"Unknown keys under report: {sorted(unknown)}; the keys are {sorted(REPORT_KEYS)}")
+    for key, value in settings.items():
+        kind = REPORT_KEYS[key]
+        if not isinstance(value, kind) or (kind is list and not all(isinstance(v, str) for v in value)):
+            raise ValueError(f"report: {key} must be {'a list of strings' if kind is list else 'an integer'}, got {value!r}")
+    return {key: list(value) if isinstance(value, list) else value for key, value in settings.items()}
 
 
 def cells_from_spec(spec: Mapping[str, Any], base: Mapping[str, Any] | None = None) -> list[Cell]:
@@ -189,8 +210,9 @@ def cells_from_spec(spec: Mapping[str, Any], base: Mapping[str, Any] | None = No
     {context_length: 5}}``). Values under ``params``, ``env_kwargs`` and ``eval_env_kwargs`` are YAML
     values (``history_inputs: oar``), not Python expressions. ``conf_file`` may map algorithms to
     files (``{td3: baselines/td3.yml}``). ``grids``: a list of such specs, each a grid of its own that
-    inherits the top-level keys, for cells that do not form one grid. ``base`` (the command line's
-    settings) fills what the file does not set.
+    inherits the top-level keys, for cells that do not form one grid. ``report``: the report's settings
+    (:func:`report_settings`), top level only. ``base`` (the command line's settings) fills what the file
+    does not set.
     """
     unknown = set(spec) - SPEC_KEYS
     if unknown:
@@ -199,7 +221,7 @@ def cells_from_spec(spec: Mapping[str, Any], base: Mapping[str, Any] | None = No
     for key, value in spec.items():
         if key in _MAPPINGS:
             fields[key] = {**fields.get(key, {}), **_expressions(value, key)}
-        elif key not in ("variants", "grids"):
+        elif key not in ("variants", "grids", "report"):
             fields[key] = value
     if "grids" in spec:
         if not isinstance(spec["grids"], list):
@@ -209,9 +231,12 @@ def cells_from_spec(spec: Mapping[str, Any], base: Mapping[str, Any] | None = No
     variants = {}
     for label, own in (spec.get("variants") or {}).items():
         own = dict(own or {})
-        bad = set(own) - (SPEC_KEYS - {"algos", "envs", "seeds", "variants"})
+        bad = set(own) - (SPEC_KEYS - {"algos", "envs", "seeds", "variants", "grids", "report"})
         if bad:
-            raise ValueError(f"Variant {label!r} sets {sorted(bad)}: a variant may set the cell fields, not algos/envs/seeds")
+            raise ValueError(
+                f"Variant {label!r} sets {sorted(bad)}: "
+                "a variant may set the cell fields, not algos/envs/seeds, grids or report"
+            )
         for key in _MAPPINGS:
             if key in own:
                 own[key] = _expressions(own[key], f"variant {label!r} {key}")
@@ -226,6 +251,8 @@ def cells_from_spec(spec: Mapping[str, Any], base: Mapping[str, Any] | None = No
 def _sub_grid(sub: Mapping[str, Any], inherited: Mapping[str, Any]) -> list[Cell]:
     if "grids" in sub:
         raise ValueError("grids cannot be nested")
+    if "report" in sub:
+        raise ValueError("report belongs to the top level of the sweep file, not to one of its grids")
     base = {key: value for key, value in inherited.items() if key != "variants"}
     if "variants" in inherited and "variants" not in sub:
         sub = {**sub, "variants": inherited["variants"]}
