@@ -109,6 +109,8 @@ def test_bad_sweep_files_are_clear_errors(spec, message):
 def test_bad_report_settings_are_clear_errors(report, message):
     with pytest.raises(ValueError, match=message):
         report_settings({"algos": ["rtd3"], "envs": ["E"], "seeds": [0], "report": report})
+    with pytest.raises(ValueError, match=message):  # refused before a sweep trains, too
+        cells_from_spec({"algos": ["rtd3"], "envs": ["E"], "seeds": [0], "report": report})
 
 
 def test_report_settings_belong_to_the_top_level_of_a_sweep_file():

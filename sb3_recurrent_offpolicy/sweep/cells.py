@@ -196,7 +196,11 @@ def report_settings(spec: Mapping[str, Any]) -> dict[str, Any]:
         raise ValueError(f"Unknown keys under report: {sorted(unknown)}; the keys are {sorted(REPORT_KEYS)}")
     for key, value in settings.items():
         kind = REPORT_KEYS[key]
-        if not isinstance(value, kind) or (kind is list and not all(isinstance(v, str) for v in value)):
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, kind)
+            or (kind is list and not all(isinstance(v, str) for v in value))
+        ):
             raise ValueError(f"report: {key} must be {'a list of strings' if kind is list else 'an integer'}, got {value!r}")
     return {key: list(value) if isinstance(value, list) else value for key, value in settings.items()}
 
@@ -217,6 +221,7 @@ def cells_from_spec(spec: Mapping[str, Any], base: Mapping[str, Any] | None = No
     unknown = set(spec) - SPEC_KEYS
     if unknown:
         raise ValueError(f"Unknown keys in the sweep file: {sorted(unknown)}; the keys are {sorted(SPEC_KEYS)}")
+    report_settings(spec)  # a typo there is refused before anything trains, not at the report
     fields = dict(base or {})
     for key, value in spec.items():
         if key in _MAPPINGS:
