@@ -346,7 +346,7 @@ def test_report_compares_another_sweeps_cells_labelled_by_their_folder(tmp_path)
             write_report(variants, compare=compare)
 
 
-def test_report_reads_its_settings_from_the_sweep_file_and_a_flag_replaces_one(tmp_path, capsys):
+def test_report_reads_its_settings_from_the_sweep_file_and_a_flag_replaces_one(tmp_path):
     from sb3_recurrent_offpolicy.sweep.__main__ import main
 
     _fixture(tmp_path / "sw")
@@ -361,9 +361,8 @@ def test_report_reads_its_settings_from_the_sweep_file_and_a_flag_replaces_one(t
     replaced = (tmp_path / "sw" / "report.md").read_text()
     assert replaced == write_report(tmp_path / "sw", oracles=["PendulumV-v0=PendulumOracle-v0"], targets=["PendulumV-v0=-250"])
     assert replaced != expected and "oracle: PendulumOracle-v0" in replaced
+    (tmp_path / "list.yml").write_text("- rtd3\n")
     for bad, message in ((tmp_path / "none.yml", "no sweep file"), (tmp_path / "list.yml", "must be a YAML mapping")):
-        if bad.name == "list.yml":
-            bad.write_text("- rtd3\n")
         with pytest.raises(SystemExit, match=message):
             main(["report", str(tmp_path / "sw"), "--spec", str(bad)])
 

@@ -107,6 +107,10 @@ def _read_spec(path: str) -> dict:
     return spec
 
 
+#: a ``report:`` setting (a flag's name) -> the argument of ``write_report`` it is; what neither gives keeps that default
+_WRITE_REPORT_ARGS = {"oracle": "oracles", "target": "targets", "compare": "compare", "random_episodes": "random_episodes"}
+
+
 def _report_settings(args: argparse.Namespace) -> dict:
     """The report's settings: the sweep file's ``report:`` (``--spec``), each replaced by its flag where given."""
     settings = report_settings(_read_spec(args.spec)) if args.spec else {}
@@ -174,14 +178,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             if left_out:
                 print(f"left out {len(left_out)} unfinished: {', '.join(left_out)}")
             return 0
-        settings = _report_settings(args)
-        write_report(
-            args.out,
-            oracles=settings.get("oracle", ()),
-            targets=settings.get("target", ()),
-            random_episodes=settings.get("random_episodes", 10),
-            compare=settings.get("compare", ()),
-        )
+        write_report(args.out, **{_WRITE_REPORT_ARGS[key]: value for key, value in _report_settings(args).items()})
     except ValueError as error:
         raise SystemExit(f"sweep {args.command}: {error}") from None
     return 0
