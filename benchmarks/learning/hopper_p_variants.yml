@@ -2,10 +2,14 @@
 # (`--conf-file cpu`: LSTM 64, MLP [64, 64], `oa`, 16 windows of 64 steps) reaches 0.67 of the oracle on HopperP-v0
 # by 300k steps (hopper_cpu.yml, mean of 3 seeds), against the 0.7 asked, and 0.65 on the full state
 # (hopper_oracle_rtd3.yml): it learns to hop at TD3's pace but falls back often, so the lever is the setting's
-# steadiness, not memory. The variant keeps the 1024 transitions per update, so a cell costs what a hopper_cpu.yml
+# steadiness, not memory. Each variant keeps the 1024 transitions per update, so a cell costs what a hopper_cpu.yml
 # cell costs (about 2.3 h on one core):
 #   ctx16  context 16 with 64 windows: 4x as many independent starts per batch (TD3 samples 256 independent
 #          transitions); Hopper-P needs little memory (the velocities are two positions apart)
+#   normobs  rl-zoo3's observation normalisation (VecNormalize, running mean and std, rewards left as they are):
+#            the CPU setting feeds the raw PyBullet observations, whose columns' std ranges from about 3e-4
+#            (heading, roll) and 0.06 (height) to 0.26-0.46 (pitch, joints, foot contact) and 1.9 (the previous
+#            reward) over the first 1500 steps
 # Same protocol as hopper_cpu.yml: 300k env steps, 10 deterministic episodes every 10k; the oracle and the
 # Markovian TD3 are hopper_cpu.yml's. A first pass runs seed 0:
 #   python -m sb3_recurrent_offpolicy.sweep run --spec benchmarks/learning/hopper_p_variants.yml --out ../runs/hopper_p --only '*_s0'
@@ -19,6 +23,7 @@ eval_episodes: 10
 conf_file: {rtd3: cpu}
 variants:
   ctx16: {params: {context_length: 16, batch_size: 64}}
+  normobs: {params: {normalize: {norm_obs: true, norm_reward: false}}}
 # what `sweep report OUT --spec` this file reads: the report's normalisation, targets and comparisons
 report:
   compare:
