@@ -9,7 +9,7 @@
 #   normobs  rl-zoo3's observation normalisation (VecNormalize, running mean and std, rewards left as they are):
 #            the CPU setting feeds the raw PyBullet observations, whose columns' std ranges from about 3e-4
 #            (heading, roll) and 0.06 (height) to 0.26-0.46 (pitch, joints, foot contact) and 1.9 (the previous
-#            reward) over the first 1500 steps
+#            reward) over the first 1500 steps of a run
 # Same protocol as hopper_cpu.yml: 300k env steps, 10 deterministic episodes every 10k; the oracle and the
 # Markovian TD3 are hopper_cpu.yml's. A first pass runs seed 0:
 #   python -m sb3_recurrent_offpolicy.sweep run --spec benchmarks/learning/hopper_p_variants.yml --out ../runs/hopper_p --only '*_s0'
