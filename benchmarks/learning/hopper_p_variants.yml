@@ -10,6 +10,8 @@
 #            the CPU setting feeds the raw PyBullet observations, whose columns' std ranges from about 3e-4
 #            (heading, roll) and 0.06 (height) to 0.26-0.46 (pitch, joints, foot contact) and 1.9 (the previous
 #            reward) over the first 1500 steps of a run
+#   gamma98  discount 0.98, rl-zoo3's TD3 value for the PyBullet envs (the oracle and the Markovian TD3 use it):
+#            a shorter horizon gives the critic a smaller, less noisy target
 # Same protocol as hopper_cpu.yml: 300k env steps, 10 deterministic episodes every 10k; the oracle and the
 # Markovian TD3 are hopper_cpu.yml's. A first pass runs seed 0:
 #   python -m sb3_recurrent_offpolicy.sweep run --spec benchmarks/learning/hopper_p_variants.yml --out ../runs/hopper_p --only '*_s0'
@@ -24,6 +26,7 @@ conf_file: {rtd3: cpu}
 variants:
   ctx16: {params: {context_length: 16, batch_size: 64}}
   normobs: {params: {normalize: {norm_obs: true, norm_reward: false}}}
+  gamma98: {params: {gamma: 0.98}}
 # what `sweep report OUT --spec` this file reads: the report's normalisation, targets and comparisons
 report:
   compare:
