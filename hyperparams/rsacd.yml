@@ -72,7 +72,8 @@ KeyToDoor-v0:
 # CartPoleNoVel-v1 (positions only, horizon 500): the CartPole-V/P entry, 25k steps, gamma 0.98 (0.9 suits CartPole-V's
 # 200 steps; over 500 steps it scored 290.9 +- 89.9 against 413.7 +- 61.4 with 0.98, 3 seeds each: the cells
 # rsacd_gamma0.9 and rsacd of benchmarks/learning/novel.yml; RecurrentPPO 440.9 +- 83.5 at 100k; docs/benchmarks.md).
-# At RecurrentPPO's 100k (cell rsacd_CartPoleNoVel-v1_100k, seeds 0 and 1 so far): final 500.0 and 499.8.
+# At RecurrentPPO's 100k (cell rsacd_CartPoleNoVel-v1_100k, 3 seeds): final 498.7 +- 1.7, first past 440.9 at
+# 15k, 17.5k and 27.5k; over 20k-25k those runs score 234.3, 500.0 and 237.0 (docs/benchmarks.md).
 # MountainCarNoVel-v0, run once (seed 0, 250k steps): it never reaches the flag (-200 at every evaluation and in
 # every training episode), nor does RecurrentPPO on 3 seeds at 1M (neither has an exploration bonus).
 # The LunarLanderNoVel entry is UNVERIFIED.
