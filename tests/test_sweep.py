@@ -261,10 +261,12 @@ def test_an_unknown_algorithm_is_refused_before_anything_runs(tmp_path):
 
 
 # ---------------------------------------------------------------------- the report
-def _write_cell(out: Path, algo: str, env: str, seed: int, final: float, variant: str = "", peak: float | None = None) -> None:
+def _write_cell(
+    out: Path, algo: str, env: str, seed: int, final: float, variant: str = "", peak: float | None = None, **fields
+) -> None:
     """A finished cell of 1000 env steps, evaluations every 100, whose curve rises to ``final`` by 800."""
     steps = np.arange(100, 1001, 100)
-    cell = Cell(algo=algo, env=env, seed=seed, variant=variant, n_timesteps=1000, eval_freq=100, eval_episodes=2)
+    cell = Cell(algo=algo, env=env, seed=seed, variant=variant, n_timesteps=1000, eval_freq=100, eval_episodes=2, **fields)
     folder = out / cell.name
     folder.mkdir(parents=True)
     (folder / "cell.json").write_text(json.dumps(cell.to_json()))
@@ -321,6 +323,33 @@ def test_an_exported_sweep_reports_the_same(tmp_path):
     original, unfinished_section = original.split("\n## Not finished\n")
     assert "- rtd3_PendulumV-v0_s2: running" in unfinished_section
     assert kept.split("\n", 1)[1] == original.split("\n", 1)[1]  # all but the title and the unfinished cell
+
+
+def test_the_random_action_return_is_measured_on_the_env_as_the_cells_evaluate_it(tmp_path):
+    """R_random comes from the evaluation env's kwargs (``eval_env_kwargs``, else ``env_kwargs``), not the defaults.
+
+    DelayedCatch-v0 pays one point per catch: 40 runs by default (random actions catch about 6 in 10 episodes),
+    one run here, so a random episode scores 0 or 1.
+    """
+    out = tmp_path / "sw"
+    for seed in (0, 1):
+        _write_cell(out, "rsacd", "DelayedCatch-v0", seed, 0.9, env_kwargs={"runs": "5"}, eval_env_kwargs={"runs": "1"})
+    text = write_report(out, oracles=["DelayedCatch-v0=DelayedCatch-v0"])
+    cache = json.loads((out / "random_returns.json").read_text())
+    assert list(cache) == ["DelayedCatch-v0 runs=1 x10"] and 0.0 <= cache["DelayedCatch-v0 runs=1 x10"] <= 1.0
+    r_random = cache["DelayedCatch-v0 runs=1 x10"]
+    assert f"R_random = {r_random:.1f} over 10 episodes of DelayedCatch-v0(runs=1))" in text
+    # without eval_env_kwargs the evaluation env is made as the training env (rl-zoo3's rule)
+    _write_cell(tmp_path / "train", "rsacd", "DelayedCatch-v0", 0, 0.9, env_kwargs={"runs": "2"})
+    write_report(tmp_path / "train", oracles=["DelayedCatch-v0=DelayedCatch-v0"])
+    assert list(json.loads((tmp_path / "train" / "random_returns.json").read_text())) == ["DelayedCatch-v0 runs=2 x10"]
+    # cells that evaluate the env differently share no random-action return, and are refused by name
+    _write_cell(out, "rsacd", "DelayedCatch-v0", 2, 0.9)
+    with pytest.raises(ValueError, match=r"evaluate it with different env kwargs \(no kwargs; runs=1\)"):
+        write_report(out, oracles=["DelayedCatch-v0=DelayedCatch-v0"])
+    _write_cell(tmp_path / "expr", "rsacd", "DelayedCatch-v0", 0, 0.9, env_kwargs={"runs": "int('1')"})
+    with pytest.raises(ValueError, match="runs=int\\('1'\\) of DelayedCatch-v0's cells is not a Python literal"):
+        write_report(tmp_path / "expr", oracles=["DelayedCatch-v0=DelayedCatch-v0"])
 
 
 def test_report_compares_another_sweeps_cells_labelled_by_their_folder(tmp_path):

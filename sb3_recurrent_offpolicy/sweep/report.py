@@ -4,8 +4,9 @@ Protocol (Ni et al. 2022): a seed's final return is the mean of its evaluation c
 20 % of its budget; a row is one group (algorithm, or algorithm and variant) at one budget, with the
 mean and standard deviation over its seeds. The normalised score is
 ``(R - R_random) / (R_oracle - R_random)``, with ``R_random`` the mean return of uniform random
-actions and ``R_oracle`` the final return of the oracle env's cells trained for the same budget
-(the best group there, or the one named). On tasks with a success metric (``is_success``), the
+actions on the env as its cells evaluate it (their evaluation env kwargs) and ``R_oracle`` the
+final return of the oracle env's cells trained for the same budget (the best group there, or the
+one named). On tasks with a success metric (``is_success``), the
 success rate is reported beside the return. Cells of other sweeps can join the tables as a
 comparison (``compare``): their rows are labelled with their sweep's folder, so that two sweeps'
 settings of one algorithm never merge into one row.
@@ -13,9 +14,10 @@ settings of one algorithm never merge into one row.
 
 from __future__ import annotations
 
+import ast
 import re
 import shutil
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -125,16 +127,21 @@ def rows_of(runs: Sequence[Run]) -> dict[str, list[Row]]:
     return by_env
 
 
-def random_return(env_id: str, episodes: int, cache: Path) -> float:
-    """Mean return of uniform random actions on ``env_id`` over ``episodes`` seeded episodes (cached in ``cache``)."""
+def random_return(env_id: str, episodes: int, cache: Path, env_kwargs: Mapping[str, Any] | None = None) -> float:
+    """Mean return of uniform random actions on ``env_id`` over ``episodes`` seeded episodes (cached in ``cache``).
+
+    ``env_kwargs``: the env's keyword arguments as the cells evaluate it (:func:`evaluation_kwargs`); a meta-RL
+    env evaluated on its held-out tasks (``split="eval"``) scores differently at random than on its train tasks.
+    """
     import gymnasium as gym
 
     import zoo_envs  # noqa: F401  (registers the package's env ids)
 
+    env_kwargs = dict(env_kwargs or {})
     known = read_json(cache)
-    key = f"{env_id} x{episodes}"
+    key = " ".join(filter(None, (env_id, made_as(env_kwargs), f"x{episodes}")))
     if key not in known:
-        env = gym.make(env_id)
+        env = gym.make(env_id, **env_kwargs)
         env.action_space.seed(0)
         total = []
         for episode in range(episodes):
@@ -148,6 +155,39 @@ def random_return(env_id: str, episodes: int, cache: Path) -> float:
         known[key] = float(np.mean(total))
         write_json(cache, known)
     return known[key]
+
+
+def made_as(env_kwargs: Mapping[str, Any]) -> str:
+    """``env_kwargs`` as written in the report and its cache: ``split='eval'`` (``""``: none)."""
+    return ", ".join(f"{key}={value!r}" for key, value in sorted(env_kwargs.items()))
+
+
+def evaluation_kwargs(env: str, rows: Sequence[Row]) -> dict[str, Any]:
+    """The keyword arguments ``env``'s cells evaluate it with, as Python values.
+
+    rl-zoo3 makes the evaluation env with ``--eval-env-kwargs``, or with ``--env-kwargs`` when there are none
+    (an entry's own YAML ``env_kwargs`` are not in the cells and not seen here). The random-action return is
+    measured on that env, so all the cells normalised against it must agree.
+    """
+    made = {tuple(sorted((run.cell.eval_env_kwargs or run.cell.env_kwargs).items())) for row in rows for run in row.runs}
+    if len(made) > 1:
+        found = "; ".join(", ".join(f"{k}={v}" for k, v in kwargs) or "no kwargs" for kwargs in sorted(made))
+        raise ValueError(
+            f"The cells of {env} evaluate it with different env kwargs ({found}), so no one random-action return "
+            "normalises them: report them from separate sweep folders (or give them the same eval_env_kwargs)"
+        )
+    return {key: _literal(env, key, value) for key, value in (made.pop() if made else ())}
+
+
+def _literal(env: str, key: str, expression: str) -> Any:
+    """One env kwarg's value (a Python expression, as rl-zoo3 takes it) as the value itself."""
+    try:
+        return ast.literal_eval(expression)
+    except (ValueError, SyntaxError) as error:
+        raise ValueError(
+            f"The env kwarg {key}={expression} of {env}'s cells is not a Python literal, so the report cannot make "
+            "the env to measure its random-action return: give it as a literal (a number, string, list or dict)"
+        ) from error
 
 
 def _oracle_return(rows: Sequence[Row], budget: int, group: str | None) -> tuple[float, str] | None:
@@ -327,9 +367,11 @@ def write_report(
         r_random = None
         if env in oracle_of:
             oracle_env, _, group = oracle_of[env]
-            r_random = random_return(env, random_episodes, out / RANDOM_FILE)
+            made_with = evaluation_kwargs(env, rows)
+            r_random = random_return(env, random_episodes, out / RANDOM_FILE, made_with)
             oracle = (by_env.get(oracle_env, []), group or None, r_random)
-            sections += ["", f"## {env} (oracle: {oracle_env}, R_random = {r_random:.1f} over {random_episodes} episodes)"]
+            episodes = f"{random_episodes} episodes" + (f" of {env}({made_as(made_with)})" if made_with else "")
+            sections += ["", f"## {env} (oracle: {oracle_env}, R_random = {r_random:.1f} over {episodes})"]
         else:
             sections += ["", f"## {env}"]
         sections += ["", env_table(env, rows, oracle, target_of.get(env)), "", f"![{env}]({_file_name(env)})"]
