@@ -453,6 +453,16 @@ def test_each_benchmark_sweep_file_builds_its_cells(name):
     check_algorithms(cells)
 
 
+@pytest.mark.parametrize("name", sorted(p.stem for p in LEARNING.glob("*.yml")))
+def test_the_benchmarks_readme_lists_each_sweep_file_with_its_report_command(name):
+    """benchmarks/README.md's table has a row per sweep file, naming the command that rewrites its committed report."""
+    rows = [line for line in (LEARNING.parent / "README.md").read_text().splitlines() if line.startswith(f"| `{name}.yml` |")]
+    assert len(rows) == 1, f"benchmarks/README.md: one row for {name}.yml, found {len(rows)}"
+    if (LEARNING / "results" / name).is_dir():
+        folder, spec = f"benchmarks/learning/results/{name}", f"benchmarks/learning/{name}.yml"
+        assert f"`python -m sb3_recurrent_offpolicy.sweep report {folder} --spec {spec}`" in rows[0]
+
+
 @pytest.mark.parametrize("name", sorted(p.name for p in (LEARNING / "results").iterdir() if p.is_dir()))
 def test_each_committed_result_is_a_cell_of_its_sweep_file(name):
     """Rerunning a benchmark sweep file over (a copy of) its results folder would skip every committed cell."""

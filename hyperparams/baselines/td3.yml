@@ -76,3 +76,23 @@ Wind-v0: &wind
   learning_starts: 7500
   gradient_steps: 2
 WindOracle-v0: *wind
+
+# ---- Cheetah-Vel (meta-RL, one trial = one target speed, 2 x 200 steps): the Markovian baseline on CheetahVel-v0 (the
+# target speed hidden, the done bit observed) and the oracle on CheetahVelOracle-v0 (the target speed observed).
+# rl-zoo3 has no setting for it: as for the point robots, the budget, training ratio (0.2), gamma, learning rate,
+# warm-up and exploration noise of the recurrent CPU entry (hyperparams/cpu/rtd3.yml), SB3's TD3 default policy
+# delay 2, the paper's MLP for this task ([128, 128, 128]), batch 256 transitions.
+CheetahVel-v0: &cheetah_vel
+  n_timesteps: 300000
+  policy: MlpPolicy
+  learning_rate: !!float 3e-4
+  gamma: 0.99
+  batch_size: 256
+  buffer_size: 300000
+  learning_starts: 20000
+  train_freq: 5
+  gradient_steps: 1
+  noise_type: normal
+  noise_std: 0.1
+  policy_kwargs: "dict(net_arch=[128, 128, 128])"
+CheetahVelOracle-v0: *cheetah_vel
