@@ -16,6 +16,10 @@ conf_file: {rtd3: cpu, td3: hyperparams/baselines/td3.yml}
 grids:
   - algos: [rtd3]
     envs: [CheetahVel-v0]
+  # the same-setting oracle: RecurrentTD3's CPU setting with the target speed observed (does the TD3 oracle end below
+  # RecurrentTD3 for want of RecurrentTD3's setting: 4 times the transitions per update?)
+  - algos: [rtd3]
+    envs: [CheetahVelOracle-v0]
   - algos: [td3]
     envs: [CheetahVelOracle-v0, CheetahVel-v0]
 # what `sweep report OUT --spec` this file reads: the report's normalisation, targets and comparisons
