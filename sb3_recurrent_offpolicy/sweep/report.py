@@ -6,10 +6,10 @@ mean and standard deviation over its seeds. The normalised score is
 ``(R - R_random) / (R_oracle - R_random)``, with ``R_random`` the mean return of uniform random
 actions on the env as its cells evaluate it (their evaluation env kwargs) and ``R_oracle`` the
 final return of the oracle env's cells trained for the same budget (the best group there, or the
-one named). On tasks with a success metric (``is_success``), the
-success rate is reported beside the return. Cells of other sweeps can join the tables as a
-comparison (``compare``): their rows are labelled with their sweep's folder, so that two sweeps'
-settings of one algorithm never merge into one row.
+one named). On tasks with a success metric (``is_success``), the success rate is reported beside
+the return. Cells of other sweeps can join the tables as a comparison (``compare``): their rows are
+labelled with their sweep's folder, so that two sweeps' settings of one algorithm never merge into
+one row.
 """
 
 from __future__ import annotations
