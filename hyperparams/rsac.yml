@@ -166,7 +166,8 @@ CheetahGeneralizeEOracle-v0: *generalize
 # RecurrentPPO (`--algo ppo_lstm`, whose rl-zoo3 entries cover these ids). Each budget is a quarter of ppo_lstm's.
 # PendulumNoVel-v1 keeps cos and sin of the angle, as PendulumP-v0 does: the PendulumV/P entry, 25k steps.
 # Verified by runs (benchmarks/learning/novel.yml, docs/benchmarks.md): PendulumNoVel-v1, -197.0 +- 7.3 over 20k-25k on
-# 3 seeds against RecurrentPPO's -281.1 +- 38.5 over 80k-100k. The others UNVERIFIED.
+# 3 seeds against RecurrentPPO's -281.1 +- 38.5 over 80k-100k. LunarLanderContinuousNoVel-v3, run once (seed 0):
+# 137.4 over 1M-1.25M, 1.8 h, RecurrentPPO not measured yet. The others UNVERIFIED.
 PendulumNoVel-v1:
   <<: *pendulum
   n_timesteps: 25000
@@ -179,6 +180,9 @@ MountainCarContinuousNoVel-v0: &novel_cpu
   learning_starts: 10000
   batch_size: 32
   env_wrapper: *wrap_oar
+# LunarLander (1000-step episodes): one update every 10 env steps, so that 1.25M env steps take about 2 h on one core
+# (at one update per env step about 12 h: 28 env steps/s, docs/benchmarks.md).
 LunarLanderContinuousNoVel-v3:
   <<: *novel_cpu
   n_timesteps: !!float 1.25e6
+  train_freq: 10

@@ -76,7 +76,7 @@ KeyToDoor-v0:
 # 15k, 17.5k and 27.5k; over 20k-25k those runs score 234.3, 500.0 and 237.0 (docs/benchmarks.md).
 # MountainCarNoVel-v0, run once (seed 0, 250k steps): it never reaches the flag (-200 at every evaluation and in
 # every training episode), nor does RecurrentPPO on 3 seeds at 1M (neither has an exploration bonus).
-# The LunarLanderNoVel entry is UNVERIFIED.
+# LunarLanderNoVel-v3: one seed stopped at 450k, not learning (-1340 at 450k; docs/benchmarks.md): UNVERIFIED.
 CartPoleNoVel-v1:
   <<: *cartpole
   n_timesteps: 25000
@@ -90,6 +90,9 @@ MountainCarNoVel-v0: &novel_cpu
   env_wrapper:
     - sb3_recurrent_offpolicy.common.history.HistoryWrapper:
         history_inputs: oar
+# LunarLander (1000-step episodes): one update every 10 env steps, so that 1.25M env steps take about 2 h on one core
+# (at one update per env step about 12 h: 30 env steps/s, docs/benchmarks.md).
 LunarLanderNoVel-v3:
   <<: *novel_cpu
   n_timesteps: !!float 1.25e6
+  train_freq: 10

@@ -499,6 +499,28 @@ def test_cpu_entries_build_a_model_through_rl_zoo3(env_id, tmp_path):
         model.env.close()
 
 
+def test_the_ppo_lstm_baseline_is_rl_zoo3s_tuned_lunarlander_entry_under_the_v3_ids(tmp_path):
+    """hyperparams/baselines/ppo_lstm.yml says it is rl-zoo3's v2 entry, unchanged, for the ids gymnasium 1.x has."""
+    import rl_zoo3
+    from sb3_contrib import RecurrentPPO
+
+    def squeezed(entry: dict) -> dict:  # policy_kwargs is a Python expression: compare it without its spacing
+        return {key: re.sub(r"\s", "", value) if isinstance(value, str) else value for key, value in entry.items()}
+
+    conf = ROOT / "hyperparams" / "baselines" / "ppo_lstm.yml"
+    ours = yaml.safe_load(conf.read_text())
+    zoo = yaml.safe_load((Path(rl_zoo3.__file__).parent / "hyperparams" / "ppo_lstm.yml").read_text())
+    for env_id in ("LunarLanderNoVel-v3", "LunarLanderContinuousNoVel-v3"):
+        v2 = env_id.replace("-v3", "-v2")
+        assert env_id not in zoo and squeezed(ours[env_id]) == squeezed(zoo[v2]), env_id
+    model, _ = experiment("ppo_lstm", "LunarLanderNoVel-v3", tmp_path, config=str(conf)).setup_experiment()
+    try:
+        assert isinstance(model, RecurrentPPO) and (model.n_envs, model.n_steps, model.gamma) == (32, 512, 0.999)
+        assert model.env.observation_space.shape == (8,) and model.policy.lstm_actor.hidden_size == 64
+    finally:
+        model.env.close()
+
+
 # ---------------------------------------------------------------------------------------------- documented studies
 def _documented_search_spaces(doc: str) -> list[dict]:
     """The ``search_space:"dict(...)"`` of every command in ``docs/<doc>``, joined across its continued lines."""

@@ -18,6 +18,11 @@ grids:
   - {algos: [ppo_lstm, rtd3], envs: [MountainCarContinuousNoVel-v0], eval_freq: 5000}
   # MountainCarNoVel-v0 (discrete, 200-step episodes): ppo_lstm's budget is 1M, ours 250k; 10 episodes every 10k
   - {algos: [ppo_lstm, rsacd], envs: [MountainCarNoVel-v0], eval_freq: 10000}
+  # LunarLander (the `[box2d]` extra), 1000-step episodes: ppo_lstm's budget is 5M, ours 1.25M; 10 episodes every 50k.
+  # rl-zoo3 tunes ppo_lstm here only under the v2 ids gymnasium 1.x no longer has: hyperparams/baselines/ppo_lstm.yml
+  # carries those entries, unchanged, for the v3 ids
+  - {algos: [ppo_lstm, rsac], envs: [LunarLanderContinuousNoVel-v3], eval_freq: 50000, conf_file: {ppo_lstm: hyperparams/baselines/ppo_lstm.yml}}
+  - {algos: [ppo_lstm, rsacd], envs: [LunarLanderNoVel-v3], eval_freq: 50000, conf_file: {ppo_lstm: hyperparams/baselines/ppo_lstm.yml}}
   # ours at RecurrentPPO's budget
   - {algos: [rsac], envs: [PendulumNoVel-v1], variants: {100k: {n_timesteps: 100000}}}
   - {algos: [rsacd], envs: [CartPoleNoVel-v1], variants: {100k: {n_timesteps: 100000}}}
