@@ -21,8 +21,8 @@ grids:
   # LunarLander (the `[box2d]` extra), 1000-step episodes: ppo_lstm's budget is 5M, ours 1.25M; 10 episodes every 50k.
   # rl-zoo3 tunes ppo_lstm here only under the v2 ids gymnasium 1.x no longer has: hyperparams/baselines/ppo_lstm.yml
   # carries those entries, unchanged, for the v3 ids
-  - {algos: [ppo_lstm, rsac], envs: [LunarLanderContinuousNoVel-v3], eval_freq: 50000, conf_file: {ppo_lstm: hyperparams/baselines/ppo_lstm.yml}}
-  - {algos: [ppo_lstm, rsacd], envs: [LunarLanderNoVel-v3], eval_freq: 50000, conf_file: {ppo_lstm: hyperparams/baselines/ppo_lstm.yml}}
+  - {algos: [ppo_lstm, rsac], envs: [LunarLanderContinuousNoVel-v3], eval_freq: 50000, conf_file: &lunar_conf {ppo_lstm: hyperparams/baselines/ppo_lstm.yml}}
+  - {algos: [ppo_lstm, rsacd], envs: [LunarLanderNoVel-v3], eval_freq: 50000, conf_file: *lunar_conf}
   # ours at RecurrentPPO's budget
   - {algos: [rsac], envs: [PendulumNoVel-v1], variants: {100k: {n_timesteps: 100000}}}
   - {algos: [rsacd], envs: [CartPoleNoVel-v1], variants: {100k: {n_timesteps: 100000}}}
