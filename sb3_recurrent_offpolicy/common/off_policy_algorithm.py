@@ -22,6 +22,7 @@ from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedul
 
 from sb3_recurrent_offpolicy.common.buffers import SequenceReplayBuffer, check_context_length
 from sb3_recurrent_offpolicy.common.history import history_of, model_space, wrap_for_history
+from sb3_recurrent_offpolicy.common.memory import release_free_heap
 from sb3_recurrent_offpolicy.common.policies import RecurrentOffPolicyPolicy, check_spaces
 from sb3_recurrent_offpolicy.common.recurrent import RecurrentNetwork
 from sb3_recurrent_offpolicy.common.type_aliases import PolicyState, RNNHidden, SequenceBatch
@@ -79,6 +80,9 @@ class RecurrentOffPolicyAlgorithm(OffPolicyAlgorithm):
     critic: RecurrentNetwork
     #: the action space the algorithm acts in
     action_space_type: type[spaces.Space] = spaces.Box
+    #: updates between two returns of the heap's free pages to the OS (:func:`release_free_heap`; 0: never).
+    #: Without them a training on a C simulator such as Box2D's grows about 2 KiB per env step.
+    release_heap_every: int = 100
 
     def __init__(
         self,
@@ -326,6 +330,8 @@ class RecurrentOffPolicyAlgorithm(OffPolicyAlgorithm):
         for _ in range(gradient_steps):
             self._n_updates += 1
             self._update(self._sample_batch(batch_size), logs)
+            if self.release_heap_every and self._n_updates % self.release_heap_every == 0:
+                release_free_heap()
         self._record_train_logs(logs)
 
     def _optimizers(self) -> list[th.optim.Optimizer]:
