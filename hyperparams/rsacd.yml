@@ -76,7 +76,10 @@ KeyToDoor-v0:
 # 15k, 17.5k and 27.5k; over 20k-25k those runs score 234.3, 500.0 and 237.0 (docs/benchmarks.md).
 # MountainCarNoVel-v0, run once (seed 0, 250k steps): it never reaches the flag (-200 at every evaluation and in
 # every training episode), nor does RecurrentPPO on 3 seeds at 1M (neither has an exploration bonus).
-# LunarLanderNoVel-v3: one seed stopped at 450k, not learning (-1340 at 450k; docs/benchmarks.md): UNVERIFIED.
+# LunarLanderNoVel-v3 with this file's default target entropy (0.98 log|A| = 1.36 nats of 1.39): one seed stopped at
+# 450k, not learning (-1340 at 450k; docs/benchmarks.md). The policy held its entropy at the target, as near uniform
+# as that demands, while the temperature ran away (2.8 at 50k, 21.6 at 200k, 121 at 450k; Q values 44 -> 4470): the
+# entropy bonus drowned the rewards. The entry targets 0.7 log|A| instead, as CartPole's does: UNVERIFIED.
 CartPoleNoVel-v1:
   <<: *cartpole
   n_timesteps: 25000
@@ -96,3 +99,4 @@ LunarLanderNoVel-v3:
   <<: *novel_cpu
   n_timesteps: !!float 1.25e6
   train_freq: 10
+  target_entropy_ratio: 0.7
