@@ -1,19 +1,31 @@
-"""Returning the heap's free pages to the OS during training (common/memory.py)."""
+"""The process's memory (common/memory.py): returning the heap's free pages to the OS during
+training, and the resident-memory readings of the sweep and the benchmarks."""
 
 from __future__ import annotations
 
 import ctypes
+import sys
 
+import numpy as np
 import pytest
 from toy_envs import cue_env, tiny
 
 from sb3_recurrent_offpolicy import RecurrentSAC
 from sb3_recurrent_offpolicy.common import memory, off_policy_algorithm
 
+linux_only = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc/self/status")
 
-def resident_mib() -> float:
-    with open("/proc/self/status") as status:
-        return next(int(line.split()[1]) for line in status if line.startswith("VmRSS")) / 1024
+
+@linux_only
+def test_resident_mib_follows_touched_memory_and_the_peak_keeps_it():
+    before = memory.resident_mib()
+    block = np.ones(64 * 2**20, dtype=np.uint8)  # 64 MiB, every page touched
+    during = memory.resident_mib()
+    assert 56 < during - before < 80
+    assert memory.peak_resident_mib() > before + 56  # the kernel's peak lags the current reading by a few pages
+    del block
+    assert memory.resident_mib() < during - 48  # numpy maps a block this large on its own: freeing unmaps it
+    assert memory.peak_resident_mib() > before + 56
 
 
 @pytest.mark.skipif(memory._MALLOC_TRIM is None, reason="needs glibc's malloc_trim")
@@ -28,9 +40,9 @@ def test_release_free_heap_returns_free_pages_between_live_blocks():
         ctypes.memset(address, 1, block)
     for address in blocks:
         libc.free(address)
-    freed_but_kept = resident_mib()
+    freed_but_kept = memory.resident_mib()
     assert memory.release_free_heap()
-    assert freed_but_kept - resident_mib() > 48
+    assert freed_but_kept - memory.resident_mib() > 48
     libc.free(pin)
 
 

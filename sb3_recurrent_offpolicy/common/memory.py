@@ -1,4 +1,5 @@
-"""Handing the heap's free pages back to the OS during a training (glibc's ``malloc_trim``).
+"""The process's memory: handing the heap's free pages back to the OS during a training (glibc's
+``malloc_trim``), and reading the resident memory that the sweep records and the benchmarks measure.
 
 Why: where the env's simulator allocates in C (Box2D's LunarLander), its small allocations and the
 updates' large temporary tensors interleave on glibc's heap. glibc raises its mmap threshold once the
@@ -15,6 +16,7 @@ from __future__ import annotations
 import ctypes
 import sys
 from collections.abc import Callable
+from pathlib import Path
 
 
 def _find_malloc_trim() -> Callable[[int], int] | None:
@@ -40,3 +42,25 @@ def release_free_heap() -> bool:
     released page that is used again costs one page fault.
     """
     return _MALLOC_TRIM is not None and bool(_MALLOC_TRIM(0))
+
+
+def resident_mib() -> float | None:
+    """This process's resident memory now, in MiB; ``None`` where the OS has no ``/proc`` (macOS, Windows)."""
+    status = Path("/proc/self/status")
+    if not status.is_file():
+        return None
+    with status.open() as lines:
+        return next((int(line.split()[1]) / 1024 for line in lines if line.startswith("VmRSS:")), None)
+
+
+def peak_resident_mib() -> float | None:
+    """This process's peak resident memory so far, in MiB; ``None`` where the OS does not say (Windows).
+
+    A sweep runs each cell in a fresh worker process, so this is the cell's peak.
+    """
+    try:
+        import resource
+    except ImportError:
+        return None
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss  # KiB on Linux, bytes on macOS
+    return peak / 2**20 if sys.platform == "darwin" else peak / 2**10

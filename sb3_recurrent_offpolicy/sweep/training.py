@@ -34,6 +34,7 @@ from typing import Any
 
 import numpy as np
 
+from sb3_recurrent_offpolicy.common.memory import peak_resident_mib
 from sb3_recurrent_offpolicy.sweep.cells import CELL_FILE, POLICY_KWARG_PREFIX, Cell
 
 STATUS_FILE = "status.json"
@@ -52,19 +53,6 @@ def write_json(path: Path, data: dict[str, Any]) -> None:
 
 def read_json(path: Path) -> dict[str, Any]:
     return json.loads(path.read_text()) if path.is_file() else {}
-
-
-def peak_rss_mb() -> float | None:
-    """This process's peak resident memory so far, in MiB (a sweep runs each cell in a fresh worker process).
-
-    ``None`` where the platform does not say (Windows has no ``resource`` module).
-    """
-    try:
-        import resource
-    except ImportError:
-        return None
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss  # KiB on Linux, bytes on macOS
-    return peak / 2**20 if sys.platform == "darwin" else peak / 2**10
 
 
 class CellFolder:
@@ -185,7 +173,7 @@ def _make_callback(folder: CellFolder, manager: Any, eval_callback: Any, before:
                 return
             wall = float(before.get("wall_time", 0.0)) + time.time() - self.started
             # the largest over the attempts: a resumed attempt's process starts afresh
-            peaks = [peak for peak in (before.get("peak_rss_mb"), peak_rss_mb()) if peak is not None]
+            peaks = [peak for peak in (before.get("peak_rss_mb"), peak_resident_mib()) if peak is not None]
             state = {"n_timesteps": total, "wall_time": wall, "peak_rss_mb": round(max(peaks), 1) if peaks else None}
             folder.save_checkpoint(self.model, str(manager.env_name), _eval_history(eval_callback), state)
             self.saved_at = self.num_timesteps
