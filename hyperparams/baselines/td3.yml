@@ -56,7 +56,8 @@ PendulumOracle-v0: *pendulum
 # done bit; the goal or the wind hidden) and the oracle on the Oracle ids (the task observed). rl-zoo3 has no setting
 # for these envs: here the budget, training ratio, gamma, learning rate, warm-up and exploration noise are those of the
 # recurrent CPU entries (hyperparams/cpu/rtd3.yml), SB3's TD3 default policy delay 2, MLP [256, 256] (the paper's
-# MLP size), batch 256 transitions.
+# heads for its "standard" POMDPs; its meta-RL heads are [128, 128, 128], the recurrent CPU entries' [64, 64]: the
+# Markovian baseline is not short of capacity), batch 256 transitions.
 SemiCircle-v0: &semicircle
   n_timesteps: 300000
   policy: MlpPolicy
