@@ -2,7 +2,8 @@
 # evidence on the paper's benchmarks): RecurrentTD3 with the CPU setting (`--conf-file cpu`, hyperparams/cpu/rtd3.yml:
 # `oar` plus the done bit, LSTM 64, MLP [64, 64, 64], 16 windows of 64 steps, training ratio 0.2) beside SB3 TD3 on the
 # same env (Markovian: the target speed hidden) and on its oracle (the target speed observed), same budget and training
-# ratio (hyperparams/baselines/td3.yml). 3 seeds, 300k env steps (the paper: 5M). The paper's metric: the average
+# ratio (hyperparams/baselines/td3.yml), and RecurrentTD3's own setting on the oracle (the same-setting oracle that
+# the normalised scores are read against, docs/benchmarks.md). 3 seeds, 300k env steps (the paper: 5M). The paper's metric: the average
 # return over the held-out tasks, so the evaluation env draws its tasks from the eval split (`split: eval`, 20 tasks)
 # while training uses the 100 train tasks; 20 deterministic trials every 10k env steps.
 #   python -m sb3_recurrent_offpolicy.sweep run --spec benchmarks/learning/cheetah_vel_cpu.yml --out ../runs/cheetah_vel
