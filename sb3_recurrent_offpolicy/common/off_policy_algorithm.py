@@ -81,7 +81,7 @@ class RecurrentOffPolicyAlgorithm(OffPolicyAlgorithm):
     #: the action space the algorithm acts in
     action_space_type: type[spaces.Space] = spaces.Box
     #: updates between two returns of the heap's free pages to the OS (:func:`release_free_heap`; 0: never).
-    #: Without them a training on a C simulator such as Box2D's grows about 2.5 KiB per env step.
+    #: Without them a training on a C simulator such as Box2D's grows 1.5 to 2.5 KiB per env step.
     release_heap_every: int = 100
 
     def __init__(
