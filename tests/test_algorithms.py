@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import copy
 import os
 import subprocess
 import sys
 import warnings
+from collections import defaultdict
 from pathlib import Path
 
 import gymnasium as gym
@@ -154,6 +156,39 @@ def test_save_load_round_trip(algo, tmp_path):
     assert resumed.num_timesteps == 70 and resumed._n_updates > model._n_updates
 
 
+def updated_parameters(model, batch) -> list[th.Tensor]:
+    """The policy's parameters after one update on ``batch`` from the model's current state (the model is kept)."""
+    twin = copy.deepcopy(model)
+    th.manual_seed(0)
+    twin._update(batch, defaultdict(list))
+    return [p.detach().clone() for p in twin.policy.parameters()]
+
+
+@pytest.mark.parametrize("algo", ALGOS)
+def test_burn_in_steps_reach_the_rnn_and_no_loss(algo, tmp_path):
+    model = algo("MlpLstmPolicy", cue_env(algo), burn_in=3, **tiny(learning_starts=60))
+    model.learn(60)  # fills the buffer; nothing trained yet
+    np.random.seed(0)
+    batch = model._sample_batch(16)
+    assert batch.mask.shape == (16, 5 + 3)  # context_length + burn_in steps per window
+    warm = batch.mask.argmax(dim=1)
+    assert warm.max() == 3 and (batch.mask.sum(dim=1) == 5).all()  # CueEnv's episodes are longer than 5 + 3
+    burn = th.arange(8)[None, :] < warm[:, None]
+    band = batch.mask.bool()
+
+    def rewards_plus_100(where: th.Tensor):
+        return batch._replace(rewards=th.where(where, batch.rewards + 100.0, batch.rewards))
+
+    before = updated_parameters(model, batch)
+    for p, q in zip(before, updated_parameters(model, rewards_plus_100(burn))):
+        th.testing.assert_close(p, q, rtol=0, atol=0)  # the burn-in's transitions reach no loss
+    changed = updated_parameters(model, rewards_plus_100(band))
+    assert any(not th.equal(p, q) for p, q in zip(before, changed))  # the window's do
+    model.save(tmp_path / "model.zip")
+    assert algo.load(tmp_path / "model.zip").burn_in == 3
+    assert algo("MlpLstmPolicy", cue_env(algo), **tiny()).burn_in == 0  # the paper's zero-start windows by default
+
+
 def test_load_or_set_env_onto_other_spaces_is_a_clear_error(tmp_path):
     model = RecurrentTD3("MlpLstmPolicy", CueEnv(), **tiny())
     model.save(tmp_path / "model.zip")
@@ -297,6 +332,11 @@ def test_bad_input_errors():
     for bad in (0, -2):
         with pytest.raises(ValueError, match="context_length"):
             RecurrentTD3("MlpLstmPolicy", CueEnv(), context_length=bad)
+    for bad in (-1, 2.5):
+        with pytest.raises(ValueError, match="burn_in"):
+            RecurrentSAC("MlpLstmPolicy", CueEnv(), burn_in=bad)
+    with pytest.raises(ValueError, match="whole-episode windows"):
+        RecurrentSAC("MlpLstmPolicy", CueEnv(), context_length=-1, burn_in=8)
     with pytest.raises(ValueError, match="Unknown history_inputs 'oxa'"):
         RecurrentTD3("MlpLstmPolicy", CueEnv(), policy_kwargs=dict(history_inputs="oxa"))
     with pytest.raises(ValueError, match="Unknown history_inputs 'ora'"):

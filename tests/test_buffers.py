@@ -59,8 +59,11 @@ class NaiveReference:
             used += need
         return kept[::-1]
 
-    def windows(self, context_length: int) -> dict[float, dict]:
-        """Every valid window, keyed by the id of its first observation."""
+    def windows(self, context_length: int, burn_in: int = 0) -> dict[float, dict]:
+        """Every valid window, keyed by the id of its first observation (the first the losses read).
+
+        With a burn-in the window's rows begin ``warm = min(start, burn_in)`` steps earlier.
+        """
         out = {}
         for col in range(len(self.columns)):
             for ep in self.stored(col):
@@ -68,15 +71,16 @@ class NaiveReference:
                 n_starts = int(n_window_starts(np.array([length]), np.array([ep.closed]), context_length)[0])
                 for start in range(n_starts):
                     steps = min(length - start, context_length) if context_length > 0 else length
-                    prev_action = ep.actions[start - 1] if start > 0 else np.zeros_like(ep.actions[0])
+                    warm = min(start, burn_in)
+                    first, end = start - warm, start + steps
+                    prev_action = ep.actions[first - 1] if first > 0 else np.zeros_like(ep.actions[0])
                     out[float(ep.obs[start][0])] = dict(
-                        obs=np.stack(ep.obs[start : start + steps + 1]),
-                        prev_actions=np.stack([prev_action] + ep.actions[start : start + steps]),
-                        prev_rewards=np.array(
-                            [ep.rewards[start - 1] if start > 0 else 0.0] + ep.rewards[start : start + steps]
-                        ),
-                        terminated=np.array(ep.terminated[start : start + steps], dtype=np.float32),
+                        obs=np.stack(ep.obs[first : end + 1]),
+                        prev_actions=np.stack([prev_action] + ep.actions[first:end]),
+                        prev_rewards=np.array([ep.rewards[first - 1] if first > 0 else 0.0] + ep.rewards[first:end]),
+                        terminated=np.array(ep.terminated[first:end], dtype=np.float32),
                         steps=steps,
+                        warm=warm,
                     )
         return out
 
@@ -118,32 +122,47 @@ def fill(ops, n_envs: int, slots: int, context_length: int, history_columns: str
     return buf, ref
 
 
-def all_windows(buf: SequenceReplayBuffer, context_length: int):
-    """Every valid window of the buffer, through the same gather code as ``sample``."""
+def all_windows(buf: SequenceReplayBuffer, context_length: int, burn_in: int = 0):
+    """Every valid window of the buffer, through the same gather code as ``sample`` (and its burn-in rule)."""
     starts, lengths, columns, n_starts = buf._window_starts(context_length)
     episode = np.repeat(np.arange(len(starts)), n_starts)
     offset = np.concatenate([np.arange(n) for n in n_starts]) if len(n_starts) else np.zeros(0, dtype=np.int64)
     if len(episode) == 0:
         return None
+    warm = np.minimum(offset, burn_in)
+    first = offset - warm
     return buf._get_windows(
-        starts[episode] + offset, columns[episode], lengths[episode] - offset, offset == 0, context_length, None
+        starts[episode] + first, columns[episode], lengths[episode] - first, first == 0, context_length, None, warm, burn_in
     )
 
 
-def check_against_reference(batch, ref_windows: dict, history_columns: str = "") -> None:
+def first_loss_step(batch) -> np.ndarray:
+    """Per window, the index of its first masked-in step (0 without a burn-in)."""
+    return batch.mask.numpy().argmax(axis=1)
+
+
+def check_against_reference(batch, ref_windows: dict, history_columns: str = "", every_window: bool = True) -> None:
+    """The batch's windows are the reference's (all of them, once each, if ``every_window``), with the same contents."""
     obs = batch.observations.numpy()
-    assert sorted(obs[:, 0, 0].tolist()) == sorted(ref_windows), "valid window starts differ"
+    warm = first_loss_step(batch)
+    keys = obs[np.arange(len(obs)), warm, 0]
+    if every_window:
+        assert sorted(keys.tolist()) == sorted(ref_windows), "valid window starts differ"
+    else:
+        assert set(keys.tolist()) <= set(ref_windows), "a sampled window is not a valid one"
     for i in range(obs.shape[0]):
-        ref = ref_windows[float(obs[i, 0, 0])]
-        steps = ref["steps"]
-        np.testing.assert_array_equal(batch.mask[i].numpy(), (np.arange(batch.mask.shape[1]) < steps).astype(np.float32))
-        np.testing.assert_array_equal(obs[i, : steps + 1, :2], ref["obs"])
-        np.testing.assert_array_equal(batch.prev_actions[i, : steps + 1].numpy(), ref["prev_actions"])
-        np.testing.assert_array_equal(batch.actions[i, :steps].numpy(), ref["prev_actions"][1:])
-        np.testing.assert_allclose(batch.rewards[i, :steps].numpy(), ref["prev_rewards"][1:])
-        np.testing.assert_array_equal(batch.terminated[i, :steps].numpy(), ref["terminated"])
+        ref = ref_windows[float(keys[i])]
+        assert warm[i] == ref["warm"]
+        n = ref["warm"] + ref["steps"]  # the steps of the row the reference defines: burn-in, then the window
+        steps = np.arange(batch.mask.shape[1])
+        np.testing.assert_array_equal(batch.mask[i].numpy(), ((steps >= warm[i]) & (steps < n)).astype(np.float32))
+        np.testing.assert_array_equal(obs[i, : n + 1, :2], ref["obs"])
+        np.testing.assert_array_equal(batch.prev_actions[i, : n + 1].numpy(), ref["prev_actions"])
+        np.testing.assert_array_equal(batch.actions[i, :n].numpy(), ref["prev_actions"][1:])
+        np.testing.assert_allclose(batch.rewards[i, :n].numpy(), ref["prev_rewards"][1:])
+        np.testing.assert_array_equal(batch.terminated[i, :n].numpy(), ref["terminated"])
         if "r" in history_columns:
-            np.testing.assert_allclose(obs[i, : steps + 1, 2 + history_columns.index("r")], ref["prev_rewards"])
+            np.testing.assert_allclose(obs[i, : n + 1, 2 + history_columns.index("r")], ref["prev_rewards"])
 
 
 step_ops = st.lists(
@@ -158,22 +177,52 @@ step_ops = st.lists(
 
 
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(ops=step_ops, n_envs=st.integers(1, 3), slots=st.integers(2, 40), context_length=st.sampled_from([1, 2, 3, 5, 8, -1]))
-def test_windows_match_naive_reference(ops, n_envs, slots, context_length):
-    """Random episode lengths, truncations, resets mid-episode, ring wraparound and several columns."""
+@given(
+    ops=step_ops,
+    n_envs=st.integers(1, 3),
+    slots=st.integers(2, 40),
+    context_length=st.sampled_from([1, 2, 3, 5, 8, -1]),
+    burn_in=st.sampled_from([0, 0, 1, 3, 6]),
+)
+def test_windows_match_naive_reference(ops, n_envs, slots, context_length, burn_in):
+    """Random episode lengths, truncations, resets mid-episode, ring wraparound, several columns, burn-ins."""
+    burn_in = burn_in if context_length > 0 else 0  # whole episodes have nothing before them
     buf, ref = fill(ops, n_envs, slots, context_length)
-    ref_windows = ref.windows(context_length)
-    batch = all_windows(buf, context_length)
+    ref_windows = ref.windows(context_length, burn_in)
+    batch = all_windows(buf, context_length, burn_in)
     if batch is None:
         assert not ref_windows
         with pytest.raises(ValueError, match="No complete training window"):
-            buf.sample(4)
+            buf.sample(4, burn_in=burn_in)
         return
     check_against_reference(batch, ref_windows)
     assert buf.size() == sum(len(ep.actions) for col in range(n_envs) for ep in ref.stored(col))
     # sample() draws among exactly these windows, with the same contents
-    sampled = buf.sample(16)
-    assert set(sampled.observations[:, 0, 0].tolist()) <= set(ref_windows)
+    sampled = buf.sample(16, burn_in=burn_in)
+    if context_length > 0:
+        assert sampled.mask.shape == (16, context_length + burn_in)
+    check_against_reference(sampled, ref_windows, every_window=False)
+
+
+def test_burn_in_moves_only_the_rnn_start():
+    """The same draws with and without a burn-in: the same windows, the loss steps unchanged, only earlier rows."""
+    ops = [([False] * 3, [False] * 3, [False] * 3)] * 29 + [([True] * 3, [False] * 3, [False] * 3)]
+    buf, _ = fill(ops * 3, 2, 200, 8)
+    np.random.seed(1)
+    plain = buf.sample(64)
+    np.random.seed(1)
+    warmed = buf.sample(64, burn_in=5)
+    warm = first_loss_step(warmed)
+    assert set(warm.tolist()) == {0, 1, 2, 3, 4, 5}  # windows near an episode's start reach back less
+    rows = np.arange(64)[:, None]
+    band = warm[:, None] + np.arange(8)[None, :]
+    np.testing.assert_array_equal(warmed.observations.numpy()[rows, band], plain.observations.numpy()[:, :8])
+    np.testing.assert_array_equal(warmed.rewards.numpy()[rows, band], plain.rewards.numpy())
+    np.testing.assert_array_equal(warmed.mask.numpy()[rows, band], plain.mask.numpy())
+    assert warmed.mask.sum() == plain.mask.sum()
+    # a window that reaches back to its episode's first step sees nothing before it
+    at_start = warm < 5
+    assert np.all(warmed.prev_actions.numpy()[at_start, 0] == 0.0)
 
 
 def test_sampling_is_uniform_over_valid_starts():
@@ -244,6 +293,12 @@ def test_bad_arguments():
     for bad in (0, -2, 1.5, "64"):
         with pytest.raises(ValueError, match="context_length"):
             SequenceReplayBuffer(100, space, space, context_length=bad)
+    buf, _ = fill([([True] * 3, [False] * 3, [False] * 3)] * 4, 1, 20, 1)
+    for bad in (-1, 1.5, True):
+        with pytest.raises(ValueError, match="burn_in"):
+            buf.sample(2, burn_in=bad)
+    with pytest.raises(ValueError, match="whole-episode windows"):
+        buf.sample(2, context_length=-1, burn_in=4)
     with pytest.raises(ValueError, match="flat Box"):
         SequenceReplayBuffer(100, spaces.Box(0.0, 1.0, (3, 8, 8), np.float32), space)
     with pytest.raises(ValueError, match="image observations"):

@@ -61,6 +61,23 @@ def test_lambda_returns_match_the_recursion(lam):
     np.testing.assert_allclose((out * mask).numpy(), recursion(kept, bootstrap, mask, 0.97, lam).numpy(), atol=1e-5)
 
 
+@pytest.mark.parametrize("lam", [0.0, 0.6, 1.0])
+def test_lambda_returns_after_a_burn_in_are_those_of_the_window_alone(lam):
+    """A burn-in's steps (mask 0 before the window) change nothing in the window's targets."""
+    gen = th.Generator().manual_seed(2)
+    kept, bootstrap = th.randn(3, 10, generator=gen), th.randn(3, 10, generator=gen)
+    warm, steps = [0, 2, 4], [6, 6, 3]  # the last window's episode ends 3 steps in
+    band = th.zeros(3, 10)
+    for b in range(3):
+        band[b, warm[b] : warm[b] + steps[b]] = 1.0
+    out = lambda_returns(kept, bootstrap, band, 0.95, lam)
+    for b in range(3):
+        alone = slice(warm[b], 10)
+        expected = lambda_returns(kept[b : b + 1, alone], bootstrap[b : b + 1, alone], band[b : b + 1, alone], 0.95, lam)
+        n = steps[b]
+        np.testing.assert_allclose(out[b, warm[b] : warm[b] + n].numpy(), expected[0, :n].numpy(), rtol=1e-5, atol=1e-6)
+
+
 def test_targets_bootstrap_at_truncation_and_not_at_termination():
     # terminated episodes of 4 steps: the last step's target is its reward alone, the earlier ones carry it back
     model = RecurrentTD3("MlpLstmPolicy", CueEnv(horizon=6, terminate_at=4), td_lambda=0.5, **tiny(learning_starts=100))

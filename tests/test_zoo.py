@@ -568,9 +568,12 @@ def test_search_space_follows_the_env_wrapper_and_horizon():
 
 def test_sampler_returns_complete_kwargs_that_build_a_model_and_convert_back():
     params = dict(context_length=-1, rnn_type="gru", history_inputs="oar", rnn_hidden_size=16, net_arch="small",
-                  learning_rate=1e-3, batch_size=16, gamma=0.95, train_ratio=0.2, td_lambda=0.9)  # fmt: skip
+                  learning_rate=1e-3, batch_size=16, gamma=0.95, train_ratio=0.2, td_lambda=0.9, burn_in=8)  # fmt: skip
     kwargs = sample_recurrent_params(
-        optuna.trial.FixedTrial(params), 1, 1, {"search_space": SearchSpace("r", overrides={"rnn_hidden_size": [16]})}
+        optuna.trial.FixedTrial(params),
+        1,
+        1,
+        {"search_space": SearchSpace("r", overrides={"rnn_hidden_size": [16], "burn_in": [0, 8]})},
     )
     assert kwargs == convert_recurrent_params(params)
     assert kwargs["policy"] == "MlpGruPolicy" and (kwargs["train_freq"], kwargs["gradient_steps"]) == (5, 1)
@@ -580,6 +583,7 @@ def test_sampler_returns_complete_kwargs_that_build_a_model_and_convert_back():
     for algo, cls in available_algorithms().items():
         model = cls(env=HistoryWrapper(gym.make("CartPoleV-v0" if algo == "rsacd" else "PendulumV-v0"), "oar"), **kwargs)
         assert model.context_length == -1 and model.history_inputs == "oar" and model.td_lambda == 0.9
+        assert model.burn_in == 0  # a whole-episode window has nothing before it
     assert [train_schedule(r) for r in (0.1, 0.5, 1.0, 2.0)] == [(10, 1), (2, 1), (1, 1), (1, 2)]
     from rl_zoo3.hyperparams_opt import HYPERPARAMS_CONVERTER, HYPERPARAMS_SAMPLER
 
@@ -589,7 +593,7 @@ def test_sampler_returns_complete_kwargs_that_build_a_model_and_convert_back():
 
 def test_a_trial_becomes_a_yaml_entry_that_rl_zoo3_reads(tmp_path):
     params = dict(context_length=16, rnn_type="lstm", history_inputs="or", rnn_hidden_size=32, net_arch="medium",
-                  learning_rate=5e-4, batch_size=16, gamma=0.9, train_ratio=0.5, td_lambda=0.5)  # fmt: skip
+                  learning_rate=5e-4, batch_size=16, gamma=0.9, train_ratio=0.5, td_lambda=0.5, burn_in=4)  # fmt: skip
     base = {**_entries("rtd3")["PendulumV-v0"], "search_space": {"context_length": [5, 16]}}
     conf = tmp_path / "tuned.yml"
     conf.write_text(yaml.safe_dump({"PendulumV-v0": yaml_entry(params, base)}, sort_keys=False))
@@ -600,7 +604,7 @@ def test_a_trial_becomes_a_yaml_entry_that_rl_zoo3_reads(tmp_path):
         2,
         32,
     )
-    assert model.td_lambda == 0.5
+    assert model.td_lambda == 0.5 and model.burn_in == 4
     assert model.learning_starts == base["learning_starts"] and "search_space" not in conf.read_text()
     model.env.close()
 

@@ -5,6 +5,11 @@
 # 2.3 h on one core):
 #   oar    the previous reward joins the history inputs (the paper's oa -> oar ablation: x1.3 on Walker-P)
 #   ctx16  context 16 with 64 windows (the paper's shorter-context ablation: 64 -> 5 gave x2.2 on Walker-V)
+#   burnin64  R2D2's burn-in: each window's RNN first runs over up to 64 steps of its episode before the window,
+#          with no loss on them (the windows and the losses unchanged); the CPU setting starts each window mid-episode
+#          from a zero state, so its first steps cannot draw on the velocities' history that Hopper-V's positions must
+#          be read from, while acting carries the state over the whole episode. The RNN runs over 128 steps per
+#          window, so this cell costs more than the others (not measured yet); not run yet
 # Same protocol as hopper_cpu.yml: 300k env steps, 10 deterministic episodes every 10k; the oracle and the
 # Markovian TD3 are hopper_cpu.yml's. A first pass runs seed 0 of each variant:
 #   python -m sb3_recurrent_offpolicy.sweep run --spec benchmarks/learning/hopper_v_variants.yml --out ../runs/hopper_v --only '*_s0'
@@ -20,6 +25,7 @@ conf_file: {rtd3: cpu}
 variants:
   oar: {params: {policy_kwargs.history_inputs: oar}}
   ctx16: {params: {context_length: 16, batch_size: 64}}
+  burnin64: {params: {burn_in: 64}}
 # what `sweep report OUT --spec` this file reads: the report's normalisation, targets and comparisons
 report:
   compare:

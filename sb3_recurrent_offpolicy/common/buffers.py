@@ -49,6 +49,21 @@ def check_context_length(context_length: int) -> int:
     return int(context_length)
 
 
+def check_burn_in(burn_in: int, context_length: int) -> int:
+    """Validate a burn-in: a non-negative number of steps, and 0 with whole-episode windows."""
+    if not isinstance(burn_in, (int, np.integer)) or isinstance(burn_in, bool) or burn_in < 0:
+        raise ValueError(
+            f"burn_in={burn_in!r} is invalid: use a non-negative number of steps that only warm up each "
+            "window's RNN state before its context_length steps of losses (0: none, the paper's windows)."
+        )
+    if burn_in and context_length == FULL_EPISODE:
+        raise ValueError(
+            f"burn_in={burn_in} has nothing to warm up with context_length={FULL_EPISODE}: whole-episode windows "
+            "start at the episode's first step. Use burn_in=0, or a positive context_length."
+        )
+    return int(burn_in)
+
+
 def n_window_starts(lengths: np.ndarray, closed: np.ndarray, context_length: int) -> np.ndarray:
     """Number of valid window starts of each episode (the reference buffer's rule).
 
@@ -336,14 +351,24 @@ class SequenceReplayBuffer(ReplayBuffer):
             n_window_starts(lengths_, np.concatenate(closed), context_length),
         )
 
-    def sample(self, batch_size: int, env: VecNormalize | None = None, context_length: int | None = None) -> SequenceBatch:  # type: ignore[override]
+    def sample(  # type: ignore[override]
+        self, batch_size: int, env: VecNormalize | None = None, context_length: int | None = None, burn_in: int = 0
+    ) -> SequenceBatch:
         """Sample ``batch_size`` windows uniformly over the valid window starts of all environments.
+
+        With a burn-in, each window reaches back up to ``burn_in`` steps before its start (as far as
+        its episode goes): the RNN runs over them from a zero state, so the window's first steps are
+        seen with a warmed-up state (R2D2's remedy for zero-start windows), and the mask leaves
+        them out of every loss. The windows, and the steps the losses read, are those sampled
+        without it; only the RNN's start moves.
 
         :param batch_size: number of windows
         :param env: VecNormalize to normalise observations and rewards with, as SB3 does
         :param context_length: window length (default: the buffer's), ``-1`` for whole episodes
+        :param burn_in: steps before each window that only warm up the RNN state
         """
         context_length = self.context_length if context_length is None else check_context_length(context_length)
+        burn_in = check_burn_in(burn_in, context_length)
         starts, lengths, columns, n_starts = self._window_starts(context_length)
         total = int(n_starts.sum())
         if total == 0:
@@ -356,8 +381,10 @@ class SequenceReplayBuffer(ReplayBuffer):
         ends = np.cumsum(n_starts)
         episode = np.searchsorted(ends, draws, side="right")
         offset = draws - (ends[episode] - n_starts[episode])
+        warm = np.minimum(offset, burn_in)  # the steps each window reaches back: at most burn_in, never past its episode
+        first = offset - warm
         return self._get_windows(
-            starts[episode] + offset, columns[episode], lengths[episode] - offset, offset == 0, context_length, env
+            starts[episode] + first, columns[episode], lengths[episode] - first, first == 0, context_length, env, warm, burn_in
         )
 
     def _get_windows(
@@ -368,9 +395,15 @@ class SequenceReplayBuffer(ReplayBuffer):
         at_episode_start: np.ndarray,
         context_length: int,
         env: VecNormalize | None,
+        warm: np.ndarray | None = None,
+        burn_in: int = 0,
     ) -> SequenceBatch:
-        """Gather windows beginning at absolute slot ``start`` with ``remaining`` steps left in their episode."""
-        steps = int(remaining.max()) if context_length == FULL_EPISODE else context_length
+        """Gather windows beginning at absolute slot ``start`` with ``remaining`` steps left in their episode.
+
+        The first ``warm`` steps of each (at most ``burn_in``) only warm up the RNN: the mask is 1.0
+        on the ``context_length`` steps after them, as far as the episode goes.
+        """
+        steps = int(remaining.max()) if context_length == FULL_EPISODE else context_length + burn_in
         index = start[:, None] + np.arange(steps + 1)  # o_0 .. o_T
         slots, prev_slots, col = index % self.buffer_size, (index - 1) % self.buffer_size, column[:, None]
 
@@ -385,7 +418,9 @@ class SequenceReplayBuffer(ReplayBuffer):
         prev_rewards[at_episode_start, 0] = 0.0
         rewards = prev_rewards[:, 1:].copy()
         terminated = self.terminated[slots[:, :-1], col]
-        mask = np.arange(steps)[None, :] < np.minimum(remaining, steps)[:, None]
+        warm = np.zeros_like(remaining) if warm is None else warm
+        end = remaining if context_length == FULL_EPISODE else np.minimum(remaining, warm + context_length)
+        mask = (np.arange(steps)[None, :] >= warm[:, None]) & (np.arange(steps)[None, :] < end[:, None])
 
         history = {"r": prev_rewards, "d": self.done_bits[slots, col] if "d" in self.history_columns else None}
         if self.history_columns:

@@ -20,7 +20,7 @@ from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.save_util import load_from_zip_file
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
 
-from sb3_recurrent_offpolicy.common.buffers import SequenceReplayBuffer, check_context_length
+from sb3_recurrent_offpolicy.common.buffers import SequenceReplayBuffer, check_burn_in, check_context_length
 from sb3_recurrent_offpolicy.common.history import history_of, model_space, wrap_for_history
 from sb3_recurrent_offpolicy.common.memory import release_free_heap
 from sb3_recurrent_offpolicy.common.policies import RecurrentOffPolicyPolicy, check_spaces
@@ -71,6 +71,9 @@ class RecurrentOffPolicyAlgorithm(OffPolicyAlgorithm):
     :param _init_setup_model: build the networks (False when ``load`` builds the model: its env is prepared there)
     :param td_lambda: lambda of the critic targets (:func:`lambda_returns`): 0 is the one-step
         target of the paper, larger values carry rewards back faster over long delays
+    :param burn_in: steps before each training window that only warm up the RNN state (no loss on
+        them; 0, the paper's windows, starts each window's RNN from a zero state); each update's RNN
+        passes then run over ``context_length + burn_in`` steps
     The other parameters are SB3's (see :class:`~stable_baselines3.common.off_policy_algorithm.OffPolicyAlgorithm`).
     """
 
@@ -110,8 +113,10 @@ class RecurrentOffPolicyAlgorithm(OffPolicyAlgorithm):
         seed: int | None = None,
         _init_setup_model: bool = True,
         td_lambda: float = 0.0,
+        burn_in: int = 0,
     ) -> None:
         self.context_length = check_context_length(context_length)
+        self.burn_in = check_burn_in(burn_in, self.context_length)
         self.td_lambda = check_td_lambda(td_lambda)
         self.max_grad_norm = max_grad_norm
         #: the rollout's RNN state (cell layout) and previous action per environment, as tensors
@@ -387,4 +392,6 @@ class RecurrentOffPolicyAlgorithm(OffPolicyAlgorithm):
                 self.logger.record(f"train/{key}", float(np.mean(values)))
 
     def _sample_batch(self, batch_size: int) -> SequenceBatch:
-        return self.replay_buffer.sample(batch_size, env=self._vec_normalize_env, context_length=self.context_length)
+        return self.replay_buffer.sample(
+            batch_size, env=self._vec_normalize_env, context_length=self.context_length, burn_in=self.burn_in
+        )

@@ -33,5 +33,5 @@ class SequenceBatch(NamedTuple):
     rewards: th.Tensor
     #: ``(B, T)``: 1.0 where the transition ended in a true termination (a time limit is not one)
     terminated: th.Tensor
-    #: ``(B, T)``: 1.0 for transitions of the window's episode, 0.0 for padding
+    #: ``(B, T)``: 1.0 on the transitions the losses read; 0.0 for padding and for a burn-in's steps
     mask: th.Tensor

@@ -51,12 +51,13 @@ def lambda_returns(kept: th.Tensor, bootstrap: th.Tensor, mask: th.Tensor, gamma
     discounted sum ``G_t = sum_{j >= t} (lambda gamma)^(j - t) x_j`` of
     ``x_j = kept_j + (1 - lambda) bootstrap_j`` (``kept_j + bootstrap_j`` at the last step).
     ``lambda = 0`` is the one-step target, ``lambda = 1`` the return to the window's end. The
-    real steps of a window are a prefix (the buffer pads at the end); the weights are not
-    corrected for off-policy actions (Peng's Q(lambda), as in R2D2's n-step returns).
+    real steps of a window are one run of each row (the buffer pads at the end, a burn-in comes
+    before them); the weights are not corrected for off-policy actions (Peng's Q(lambda), as in
+    R2D2's n-step returns).
 
     :param kept: ``(B, T)``
     :param bootstrap: ``(B, T)``
-    :param mask: ``(B, T)``, 1.0 on the real steps (a prefix of each row)
+    :param mask: ``(B, T)``, 1.0 on the steps the losses read (one run of each row)
     """
     if td_lambda == 0.0:
         return kept + bootstrap

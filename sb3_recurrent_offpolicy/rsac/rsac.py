@@ -67,6 +67,8 @@ class RecurrentSAC(RecurrentOffPolicyAlgorithm):
     :param _init_setup_model: build the networks at construction (False when loading)
     :param td_lambda: lambda of the critic targets: 0 (the paper's one-step target) to 1 (the
         return to the window's end); see :func:`~sb3_recurrent_offpolicy.common.utils.lambda_returns`
+    :param burn_in: steps before each training window that only warm up the RNN state (R2D2's
+        burn-in; 0, the paper's choice, starts every window from a zero state)
     """
 
     policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = POLICY_ALIASES  # type: ignore[assignment]
@@ -100,6 +102,7 @@ class RecurrentSAC(RecurrentOffPolicyAlgorithm):
         device: th.device | str = "auto",
         _init_setup_model: bool = True,
         td_lambda: float = 0.0,
+        burn_in: int = 0,
     ) -> None:
         self.ent_coef = ent_coef
         self.target_entropy = target_entropy
@@ -129,6 +132,7 @@ class RecurrentSAC(RecurrentOffPolicyAlgorithm):
             seed=seed,
             _init_setup_model=_init_setup_model,
             td_lambda=td_lambda,
+            burn_in=burn_in,
         )
 
     def _setup_model(self) -> None:

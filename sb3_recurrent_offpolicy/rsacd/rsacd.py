@@ -75,6 +75,7 @@ class RecurrentSACD(RecurrentSAC):
         device: th.device | str = "auto",
         _init_setup_model: bool = True,
         td_lambda: float = 0.0,
+        burn_in: int = 0,
     ) -> None:
         self.target_entropy_ratio = target_entropy_ratio
         super().__init__(
@@ -103,6 +104,7 @@ class RecurrentSACD(RecurrentSAC):
             device=device,
             _init_setup_model=_init_setup_model,
             td_lambda=td_lambda,
+            burn_in=burn_in,
         )
 
     def _setup_model(self) -> None:

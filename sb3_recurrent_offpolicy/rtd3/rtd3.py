@@ -60,6 +60,8 @@ class RecurrentTD3(RecurrentOffPolicyAlgorithm):
     :param _init_setup_model: build the networks at construction (False when loading)
     :param td_lambda: lambda of the critic targets: 0 (the paper's one-step target) to 1 (the
         return to the window's end); see :func:`~sb3_recurrent_offpolicy.common.utils.lambda_returns`
+    :param burn_in: steps before each training window that only warm up the RNN state (R2D2's
+        burn-in; 0, the paper's choice, starts every window from a zero state)
     """
 
     policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = POLICY_ALIASES  # type: ignore[assignment]
@@ -94,6 +96,7 @@ class RecurrentTD3(RecurrentOffPolicyAlgorithm):
         device: th.device | str = "auto",
         _init_setup_model: bool = True,
         td_lambda: float = 0.0,
+        burn_in: int = 0,
     ) -> None:
         self.exploration_noise = exploration_noise
         self.policy_delay = policy_delay
@@ -123,6 +126,7 @@ class RecurrentTD3(RecurrentOffPolicyAlgorithm):
             seed=seed,
             _init_setup_model=_init_setup_model,
             td_lambda=td_lambda,
+            burn_in=burn_in,
         )
 
     def _setup_model(self) -> None:

@@ -3,7 +3,9 @@
 The sampler suggests, per trial, the factors of :data:`FACTORS`: context length (5 to the whole
 episode), encoder (LSTM/GRU), history inputs, RNN and MLP sizes, learning rate, batch size,
 discount, training ratio (gradient steps per environment step) and the lambda of the critic
-targets (``td_lambda``; trials stored before it was searched convert with 0). It returns complete
+targets (``td_lambda``; trials stored before it was searched convert with 0), and the burn-in
+(``burn_in``: 0 unless the search space names other values; 0 with whole-episode windows, which have
+nothing before them). It returns complete
 constructor keyword arguments, ``policy_kwargs`` included: rl-zoo3 replaces the YAML's
 ``policy_kwargs`` with the sampled one as a whole, so whatever is not searched takes the
 policy's defaults (embedders 32/16/16, two critics, separate encoders).
@@ -57,6 +59,7 @@ FACTORS: dict[str, tuple[Any, ...]] = {
     "gamma": (0.9, 0.95, 0.98, 0.99, 0.995, 0.999),
     "train_ratio": (0.1, 0.2, 0.5, 1.0, 2.0),
     "td_lambda": (0.0, 0.5, 0.9, 0.95),
+    "burn_in": (0,),  # the paper's zero-start windows; search it with search_space: {burn_in: [0, 16, 64]}
 }
 
 
@@ -161,6 +164,7 @@ def convert_recurrent_params(params: Mapping[str, Any]) -> dict[str, Any]:
         "batch_size": int(params["batch_size"]),
         "gamma": float(params["gamma"]),
         "td_lambda": float(params.get("td_lambda", 0.0)),
+        "burn_in": 0 if int(params["context_length"]) == -1 else int(params.get("burn_in", 0)),
         "train_freq": train_freq,
         "gradient_steps": gradient_steps,
         "policy_kwargs": {
