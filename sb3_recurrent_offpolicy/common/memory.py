@@ -5,7 +5,8 @@ Why: where the env's simulator allocates in C (Box2D's LunarLander), its small a
 updates' large temporary tensors interleave on glibc's heap. glibc raises its mmap threshold once the
 first large blocks are freed, so later tensors come from the heap too, and the free space between the
 simulator's blocks is never returned: a RecurrentSACD training on LunarLanderNoVel-v3 grows by 1.5 to
-2.5 KiB of resident memory per env step (2.4 GiB at 450k steps) while its live objects do not grow.
+2.5 KiB of resident memory per env step over a 40k-step probe, and one full run reached 2.4 GiB by
+450k steps, while its live objects do not grow.
 ``malloc_trim(0)`` returns every free page of the heap, wherever it lies; called every 100 updates it
 keeps such a training's memory nearly flat at no measurable cost (docs/benchmarks.md, "Memory of a
 long training").
