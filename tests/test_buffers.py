@@ -129,10 +129,8 @@ def all_windows(buf: SequenceReplayBuffer, context_length: int, burn_in: int = 0
     offset = np.concatenate([np.arange(n) for n in n_starts]) if len(n_starts) else np.zeros(0, dtype=np.int64)
     if len(episode) == 0:
         return None
-    warm = np.minimum(offset, burn_in)
-    first = offset - warm
     return buf._get_windows(
-        starts[episode] + first, columns[episode], lengths[episode] - first, first == 0, context_length, None, warm, burn_in
+        starts[episode] + offset, columns[episode], lengths[episode] - offset, offset, context_length, None, burn_in
     )
 
 

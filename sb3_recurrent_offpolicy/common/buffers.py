@@ -381,10 +381,8 @@ class SequenceReplayBuffer(ReplayBuffer):
         ends = np.cumsum(n_starts)
         episode = np.searchsorted(ends, draws, side="right")
         offset = draws - (ends[episode] - n_starts[episode])
-        warm = np.minimum(offset, burn_in)  # the steps each window reaches back: at most burn_in, never past its episode
-        first = offset - warm
         return self._get_windows(
-            starts[episode] + first, columns[episode], lengths[episode] - first, first == 0, context_length, env, warm, burn_in
+            starts[episode] + offset, columns[episode], lengths[episode] - offset, offset, context_length, env, burn_in
         )
 
     def _get_windows(
@@ -392,17 +390,20 @@ class SequenceReplayBuffer(ReplayBuffer):
         start: np.ndarray,
         column: np.ndarray,
         remaining: np.ndarray,
-        at_episode_start: np.ndarray,
+        offset: np.ndarray,
         context_length: int,
         env: VecNormalize | None,
-        warm: np.ndarray | None = None,
         burn_in: int = 0,
     ) -> SequenceBatch:
-        """Gather windows beginning at absolute slot ``start`` with ``remaining`` steps left in their episode.
+        """Gather windows beginning at absolute slot ``start``, step ``offset`` of their episode, with
+        ``remaining`` steps left in it.
 
-        The first ``warm`` steps of each (at most ``burn_in``) only warm up the RNN: the mask is 1.0
-        on the ``context_length`` steps after them, as far as the episode goes.
+        With a burn-in each row begins ``warm = min(offset, burn_in)`` steps earlier (never before its
+        episode): those steps only warm up the RNN, and the mask is 1.0 on the ``context_length``
+        steps after them, as far as the episode goes.
         """
+        warm = np.minimum(offset, burn_in)
+        start, remaining, at_episode_start = start - warm, remaining + warm, offset == warm
         steps = int(remaining.max()) if context_length == FULL_EPISODE else context_length + burn_in
         index = start[:, None] + np.arange(steps + 1)  # o_0 .. o_T
         slots, prev_slots, col = index % self.buffer_size, (index - 1) % self.buffer_size, column[:, None]
@@ -418,9 +419,9 @@ class SequenceReplayBuffer(ReplayBuffer):
         prev_rewards[at_episode_start, 0] = 0.0
         rewards = prev_rewards[:, 1:].copy()
         terminated = self.terminated[slots[:, :-1], col]
-        warm = np.zeros_like(remaining) if warm is None else warm
         end = remaining if context_length == FULL_EPISODE else np.minimum(remaining, warm + context_length)
-        mask = (np.arange(steps)[None, :] >= warm[:, None]) & (np.arange(steps)[None, :] < end[:, None])
+        step = np.arange(steps)[None, :]
+        mask = (step >= warm[:, None]) & (step < end[:, None])
 
         history = {"r": prev_rewards, "d": self.done_bits[slots, col] if "d" in self.history_columns else None}
         if self.history_columns:
