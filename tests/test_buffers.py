@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from unittest import mock
 
 import numpy as np
 import pytest
@@ -11,7 +12,7 @@ from gymnasium import spaces
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from sb3_recurrent_offpolicy.common.buffers import SequenceReplayBuffer, n_window_starts
+from sb3_recurrent_offpolicy.common.buffers import SequenceReplayBuffer, _EpisodeTable, n_window_starts
 
 
 @dataclass
@@ -277,6 +278,23 @@ def test_episodes_of_length_one():
         buf, ref = fill(ops, 2, 10, context_length)
         check_against_reference(all_windows(buf, context_length), ref.windows(context_length))
         assert buf.sample(5).mask.shape == (5, context_length if context_length > 0 else 1)
+
+
+def test_episode_table_grows_past_its_first_capacity():
+    """Long episodes until the ring wraps (evicting, so the table's oldest entry leaves index 0), then
+    hundreds of short ones per column: the episode table doubles from there, and every window still
+    matches the reference."""
+    rng = np.random.default_rng(0)
+    ops = [(list(rng.random(3) < p), list(rng.random(3) < 0.3), [False] * 3) for p in [0.05] * 500 + [0.8] * 400]
+    grown_at = []
+    grow = _EpisodeTable._grow
+    with mock.patch.object(_EpisodeTable, "_grow", lambda table: (grown_at.append(list(table.first)), grow(table))):
+        buf, ref = fill(ops, 2, 400, 2)
+    assert grown_at and all(min(first) > 0 for first in grown_at)  # grew, each time from a wrapped ring
+    for context_length, burn_in in ((2, 0), (2, 3), (-1, 0)):
+        windows = all_windows(buf, context_length, burn_in)
+        check_against_reference(windows, ref.windows(context_length, burn_in))
+    assert buf.size() == sum(len(ep.actions) for col in range(2) for ep in ref.stored(col))
 
 
 def test_storage_is_lazy_and_compact():
