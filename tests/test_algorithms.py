@@ -156,6 +156,27 @@ def test_save_load_round_trip(algo, tmp_path):
     assert resumed.num_timesteps == 70 and resumed._n_updates > model._n_updates
 
 
+@pytest.mark.parametrize("algo", ALGOS)
+def test_policy_saves_and_loads_alone(algo, tmp_path):
+    """SB3's policy-only round trip: ``model.policy.save(path)``, then ``Policy.load(path)`` acts the same."""
+    model = algo("MlpGruPolicy", cue_env(algo), **tiny(policy_kwargs=dict(history_inputs="oar")))
+    model.learn(50)
+    model.policy.save(tmp_path / "policy.pth")
+    policy = type(model.policy).load(tmp_path / "policy.pth")
+    assert policy.rnn_type == "gru" and policy.history.spec == "oar"
+    env = model.wrap_history(cue_env(algo))
+    obs, _ = env.reset(seed=1)
+    state, loaded_state, start = None, None, np.ones(1, dtype=bool)
+    for _ in range(12):  # the state carries over steps: compare a whole stretch of an episode
+        action, state = model.policy.predict(obs[None], state, start, deterministic=True)
+        loaded_action, loaded_state = policy.predict(obs[None], loaded_state, start, deterministic=True)
+        np.testing.assert_allclose(loaded_action, action, rtol=1e-6)
+        obs, _, terminated, truncated, _ = env.step(action[0])
+        start = np.array([terminated or truncated])
+        if start[0]:
+            obs, _ = env.reset()
+
+
 def updated_parameters(model, batch) -> list[th.Tensor]:
     """The policy's parameters after one update on ``batch`` from the model's current state (the model is kept)."""
     twin = copy.deepcopy(model)

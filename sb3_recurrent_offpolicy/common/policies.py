@@ -219,8 +219,11 @@ class RecurrentOffPolicyPolicy(BasePolicy):
         self.critic.optimizer = self.optimizer_class(self.critic.parameters(), lr=lr_schedule(1), **self.optimizer_kwargs)  # type: ignore[call-arg]
 
     def _get_constructor_parameters(self) -> dict[str, Any]:
+        """What ``policy.save`` stores for ``Policy.load`` to rebuild this policy (SB3's policy-only round trip)."""
         data = super()._get_constructor_parameters()
+        del data["normalize_images"]  # always False here: the encoders scale images themselves
         data.update(
+            lr_schedule=self._dummy_schedule,  # the optimisers are rebuilt, not restored: a policy alone only acts
             net_arch=self.net_arch,
             rnn_type=self.rnn_type,
             history_inputs=self.history.spec,
