@@ -220,6 +220,70 @@ def test_load_or_set_env_onto_other_spaces_is_a_clear_error(tmp_path):
     model.set_env(CueEnv())  # the same spaces: accepted
 
 
+@pytest.mark.parametrize("algo", ALGOS)
+def test_max_grad_norm_clips_every_gradient_step(algo):
+    """With ``max_grad_norm`` the gradients each optimiser steps with are clipped to it; without, they are not."""
+
+    def step_norms(max_grad_norm):
+        model = algo("MlpLstmPolicy", cue_env(algo), max_grad_norm=max_grad_norm, **tiny(learning_starts=40))
+        model.learn(40)  # fills the buffer; nothing trained yet
+        norms = []
+
+        def record_norm_before_step(optimizer):
+            step = optimizer.step
+
+            def recorded_step(*args, **kwargs):
+                grads = [p.grad for group in optimizer.param_groups for p in group["params"] if p.grad is not None]
+                norms.append(th.linalg.vector_norm(th.stack([g.norm() for g in grads])).item())
+                return step(*args, **kwargs)
+
+            optimizer.step = recorded_step
+
+        record_norm_before_step(model.actor.optimizer)
+        record_norm_before_step(model.critic.optimizer)
+        model.train(gradient_steps=6, batch_size=4)
+        return norms
+
+    clipped = step_norms(1e-3)
+    assert len(clipped) >= 6 and max(clipped) <= 1e-3 * (1 + 1e-4)
+    assert max(step_norms(None)) > 1e-3  # the bound above is not met by chance
+
+
+def test_bad_algorithm_and_policy_arguments_are_clear_errors():
+    from stable_baselines3.common.buffers import ReplayBuffer
+    from stable_baselines3.common.utils import ConstantSchedule
+
+    from sb3_recurrent_offpolicy.rtd3.policies import CnnLstmPolicy, MlpLstmPolicy
+
+    with pytest.raises(ValueError, match="needs a SequenceReplayBuffer .*got ReplayBuffer: leave replay_buffer_class unset"):
+        RecurrentTD3("MlpLstmPolicy", CueEnv(), replay_buffer_class=ReplayBuffer, **tiny())
+    with pytest.raises(ValueError, match="ent_coef='entropy' is invalid: use a positive number, 'auto'"):
+        RecurrentSAC("MlpLstmPolicy", CueEnv(), ent_coef="entropy", **tiny())
+    with pytest.raises(ValueError, match="initial entropy coefficient must be positive, got -1.0"):
+        RecurrentSAC("MlpLstmPolicy", CueEnv(), ent_coef="auto_-1", **tiny())
+    box, action = gym.spaces.Box(-1, 1, (2,), np.float32), gym.spaces.Box(-1, 1, (1,), np.float32)
+    schedule = ConstantSchedule(1e-3)
+    with pytest.raises(ValueError, match="history_inputs='oar' reads \\['r'\\], which the observations do not carry"):
+        MlpLstmPolicy(box, action, schedule, history_inputs="oar", history_columns="")
+    with pytest.raises(ValueError, match="too small to hold the 2 appended"):
+        MlpLstmPolicy(box, action, schedule, history_inputs="oard", history_columns="rd")
+    channels_last = gym.spaces.Box(0, 255, (7, 7, 1), np.uint8)
+    with pytest.raises(ValueError, match="reads channels-first images"):
+        CnnLstmPolicy(channels_last, action, schedule, history_inputs="oa")
+
+
+def test_a_fixed_entropy_coefficient_is_saved_and_loaded(tmp_path):
+    model = RecurrentSAC("MlpLstmPolicy", CueEnv(), ent_coef=0.2, **tiny())
+    model.learn(40)
+    model.save(tmp_path / "model.zip")
+    model.save_replay_buffer(tmp_path / "buffer.pkl")
+    loaded = RecurrentSAC.load(tmp_path / "model.zip", env=CueEnv())
+    loaded.load_replay_buffer(tmp_path / "buffer.pkl")
+    assert loaded.ent_coef_optimizer is None and loaded.ent_coef_tensor.item() == pytest.approx(0.2)
+    loaded.learn(10, reset_num_timesteps=False)
+    assert loaded.ent_coef_tensor.item() == pytest.approx(0.2)  # fixed: not learned
+
+
 def test_predict_names_an_episode_start_of_the_wrong_length():
     model = RecurrentSAC("MlpLstmPolicy", CueEnv(), **tiny())
     obs = np.zeros((4, 2), np.float32)
