@@ -221,7 +221,7 @@ class RecurrentOffPolicyPolicy(BasePolicy):
     def _get_constructor_parameters(self) -> dict[str, Any]:
         """What ``policy.save`` stores for ``Policy.load`` to rebuild this policy (SB3's policy-only round trip)."""
         data = super()._get_constructor_parameters()
-        del data["normalize_images"]  # always False here: the encoders scale images themselves
+        data.pop("normalize_images", None)  # always False here: the encoders scale images themselves
         data.update(
             lr_schedule=self._dummy_schedule,  # the optimisers are rebuilt, not restored: a policy alone only acts
             net_arch=self.net_arch,
