@@ -7,6 +7,7 @@ measurements in the same run, so that both see the same machine.
 
 usage: python benchmarks/speed/update_speed.py [--steps 20] [--rounds 3] [--batch 64] [--len 64] [--threads 1] [--floor PATH]
        [--hidden 128] [--arch 256 256]   (other sizes than the paper's: the reference must take --hidden/--arch)
+       [--burn-in N]   (also RecurrentTD3 with burn_in=N, alternated with the rest: what the burn-in costs)
 """
 
 from __future__ import annotations
@@ -34,7 +35,14 @@ PAPER_SIZES = (128, [256, 256])  # RNN hidden size, MLP heads
 
 
 def project_model(
-    algo: str, rnn: str, batch: int, length: int, device: str, policy_delay: int, sizes: tuple = PAPER_SIZES
+    algo: str,
+    rnn: str,
+    batch: int,
+    length: int,
+    device: str,
+    policy_delay: int,
+    sizes: tuple = PAPER_SIZES,
+    burn_in: int = 0,
 ) -> RecurrentTD3 | RecurrentSAC:
     """A model at the given sizes on a 6-dim observation, 3-dim action env, its buffer filled, warmed up by 3 updates."""
     env = RandomWalkEnv(obs_dim=6, action_dim=3)
@@ -50,6 +58,7 @@ def project_model(
         device=device,
         policy_kwargs=dict(rnn_hidden_size=sizes[0], net_arch=list(sizes[1])),
         seed=0,
+        burn_in=burn_in,
         **kwargs,
     )
     with warnings.catch_warnings():  # learn() warns that no update is taken: none is wanted here
@@ -60,9 +69,17 @@ def project_model(
 
 
 def project_rate(
-    algo: str, rnn: str, batch: int, length: int, steps: int, device: str, policy_delay: int, sizes: tuple = PAPER_SIZES
+    algo: str,
+    rnn: str,
+    batch: int,
+    length: int,
+    steps: int,
+    device: str,
+    policy_delay: int,
+    sizes: tuple = PAPER_SIZES,
+    burn_in: int = 0,
 ) -> float:
-    model = project_model(algo, rnn, batch, length, device, policy_delay, sizes)
+    model = project_model(algo, rnn, batch, length, device, policy_delay, sizes, burn_in)
     if device != "cpu":
         th.cuda.synchronize()
     start = time.perf_counter()
@@ -97,6 +114,7 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=0, help="torch threads of both (0: torch's default)")
     parser.add_argument("--hidden", type=int, default=PAPER_SIZES[0], help="RNN hidden size (default: the paper's 128)")
     parser.add_argument("--arch", type=int, nargs="+", default=PAPER_SIZES[1], help="MLP heads (default: 256 256)")
+    parser.add_argument("--burn-in", type=int, default=0, help="also measure RecurrentTD3 with this burn_in (default: not)")
     args = parser.parse_args()
     sizes = (args.hidden, list(args.arch))
     if args.threads:
@@ -106,18 +124,26 @@ def main() -> None:
         f"RNN {sizes[0]}, MLP {sizes[1]}"
     )
     for rnn in args.rnn:
-        rates: dict[str, list[float]] = {"floor": [], "rtd3": [], "rtd3_delay2": [], "rsac": []}
+        runs = [("rtd3", "rtd3", 1, 0), ("rtd3_delay2", "rtd3", 2, 0), ("rsac", "rsac", 1, 0)]
+        if args.burn_in:
+            runs.append(("rtd3_burn_in", "rtd3", 1, args.burn_in))
+        rates: dict[str, list[float]] = {"floor": [], **{name: [] for name, *_ in runs}}
         for _ in range(args.rounds):  # alternate so that both see the same machine state
             if args.device == "cpu" and os.path.exists(args.floor):
                 rates["floor"].append(floor_rate(args.floor, rnn, args.batch, args.len, args.steps, args.threads, sizes))
-            for name, algo, delay in (("rtd3", "rtd3", 1), ("rtd3_delay2", "rtd3", 2), ("rsac", "rsac", 1)):
-                rates[name].append(project_rate(algo, rnn, args.batch, args.len, args.steps, args.device, delay, sizes))
+            for name, algo, delay, burn_in in runs:
+                rates[name].append(
+                    project_rate(algo, rnn, args.batch, args.len, args.steps, args.device, delay, sizes, burn_in)
+                )
         med = {k: float(np.median(v)) for k, v in rates.items() if v}
         line = " | ".join(f"{k} {v:.2f}/s" for k, v in med.items())
         if "floor" in med:
             line += (
                 f" | rtd3/floor {med['rtd3'] / med['floor']:.2f} | rtd3(delay 2)/floor {med['rtd3_delay2'] / med['floor']:.2f}"
             )
+        if args.burn_in:  # per round, as the rounds alternate
+            cost = [a / b for a, b in zip(rates["rtd3"], rates["rtd3_burn_in"])]
+            line += f" | time per update with burn_in={args.burn_in} / without: {', '.join(f'{c:.2f}' for c in cost)}"
         print(f"{rnn}: {line}", flush=True)
         print(f"{rnn} raw: {rates}", flush=True)
 
