@@ -411,6 +411,42 @@ def test_each_committed_report_is_what_its_sweep_files_settings_give(name, tmp_p
     assert (tmp_path / name / "report.md").read_text() == (LEARNING / "results" / name / "report.md").read_text()
 
 
+def test_status_has_a_line_per_cell_finished_or_not(tmp_path, capsys):
+    from sb3_recurrent_offpolicy.sweep.__main__ import main
+
+    out = tmp_path / "sw"
+    _write_cell(out, "rtd3", "PendulumV-v0", 0, -200.0)
+    running = Cell(algo="rtd3", env="PendulumV-v0", seed=1, n_timesteps=-1, eval_freq=100, eval_episodes=2)
+    (out / running.name).mkdir()
+    (out / running.name / "cell.json").write_text(json.dumps(running.to_json()))
+    (out / running.name / "status.json").write_text(json.dumps({"state": "running", "attempts": 2}))
+    record = {"folder": "checkpoints/000000000400", "num_timesteps": 400, "n_timesteps": 1000, "wall_time": 8.0}
+    (out / running.name / "checkpoint.json").write_text(json.dumps(record))
+    np.savez(out / running.name / "evaluations.npz", timesteps=np.array([200, 400]), results=np.array([[-900.0], [-1100.0]]))
+    failed = Cell(algo="td3", env="PendulumV-v0", seed=0, n_timesteps=1000, eval_freq=100, eval_episodes=2)
+    (out / failed.name).mkdir()
+    (out / failed.name / "cell.json").write_text(json.dumps(failed.to_json()))
+    error = "Traceback (most recent call last):\n  ...\nValueError: the env exploded\n"
+    (out / failed.name / "status.json").write_text(json.dumps({"state": "failed", "attempts": 3, "error": error}))
+    fresh = Cell(algo="td3", env="PendulumV-v0", seed=1, n_timesteps=1000, eval_freq=100, eval_episodes=2)
+    (out / fresh.name).mkdir()
+    (out / fresh.name / "cell.json").write_text(json.dumps(fresh.to_json()))  # claimed, never started
+
+    assert main(["status", str(out)]) == 0
+    assert capsys.readouterr().out.splitlines() == [
+        "rtd3_PendulumV-v0_s0 | done | 1k of 1k env steps | last -200.0 @ 1k, best -200.0 @ 0.8k | 2 min, 10 env steps/s",
+        "rtd3_PendulumV-v0_s1 | running | 0.4k of 1k env steps | attempts 2 | last -1100.0 @ 0.4k, best -900.0 @ 0.2k | "
+        "8 s, 50 env steps/s",
+        "td3_PendulumV-v0_s0 | failed | 0 of 1k env steps | attempts 3 | error: ValueError: the env exploded",
+        "td3_PendulumV-v0_s1 | not started | 0 of 1k env steps",
+    ]
+    (tmp_path / "empty").mkdir()
+    assert main(["status", str(tmp_path / "empty")]) == 0
+    assert "no cell folders under" in capsys.readouterr().out
+    with pytest.raises(SystemExit, match="is not a folder"):
+        main(["status", str(tmp_path / "typo")])
+
+
 def test_report_of_nothing_finished_says_so(tmp_path):
     (tmp_path / "sw").mkdir()
     with pytest.raises(ValueError, match="No finished cell"):

@@ -1,4 +1,4 @@
-"""``python -m sb3_recurrent_offpolicy.sweep {run,report,export}``: the sweep runner's command line (see docs/sweep.md)."""
+"""``python -m sb3_recurrent_offpolicy.sweep {run,status,report,export}``: the sweep runner's command line (docs/sweep.md)."""
 
 from __future__ import annotations
 
@@ -56,6 +56,14 @@ def _run_parser(commands: argparse._SubParsersAction) -> None:
     run.add_argument("--num-cpus", type=int, help="CPUs of the local Ray (default: all of the machine's)")
     run.add_argument("--max-retries", type=int, default=2, help="retries of a failing cell, each from its last checkpoint")
     run.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def _status_parser(commands: argparse._SubParsersAction) -> None:
+    status = commands.add_parser(
+        "status",
+        help="a line per cell of a sweep's output directory: state, env steps, evaluations, time (while it runs, too)",
+    )
+    status.add_argument("out", help="the sweep's output directory")
 
 
 def _report_parser(commands: argparse._SubParsersAction) -> None:
@@ -146,6 +154,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m sb3_recurrent_offpolicy.sweep", description=__doc__)
     commands = parser.add_subparsers(dest="command", required=True)
     _run_parser(commands)
+    _status_parser(commands)
     _report_parser(commands)
     args = parser.parse_args(argv)
     if args.command == "run":
@@ -169,9 +178,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         except KeyboardInterrupt:
             return 130
         return 0 if all(status.get("state") == "done" for status in statuses.values()) else 1
-    from sb3_recurrent_offpolicy.sweep.report import export, write_report
+    from sb3_recurrent_offpolicy.sweep.report import export, status_lines, write_report
 
     try:
+        if args.command == "status":
+            lines = status_lines(args.out)
+            print("\n".join(lines) if lines else f"no cell folders under {args.out} yet")
+            return 0
         if args.command == "export":
             copied, left_out = export(args.out, args.dest)
             print(f"exported {len(copied)} finished cells to {args.dest}")

@@ -208,6 +208,8 @@ def _fmt_return(value: float, like: float | None = None) -> str:
 
 
 def _fmt_steps(steps: float) -> str:
+    if not steps:
+        return "0"
     return f"{steps / 1e6:.3g}M" if steps >= 1e6 else f"{steps / 1e3:.3g}k"
 
 
@@ -292,7 +294,7 @@ def plot_env(env: str, rows: Sequence[Row], path: Path, r_random: float | None) 
         ax.axhline(r_random, color="grey", ls=":", label="random actions")
     episodes = rows[0].runs[0].cell.eval_episodes
     ax.set(title=env, xlabel="env steps", ylabel=f"deterministic evaluation return ({episodes} episodes)")
-    ax.xaxis.set_major_formatter(matplotlib.ticker.FuncFormatter(lambda steps, _: _fmt_steps(steps) if steps else "0"))
+    ax.xaxis.set_major_formatter(matplotlib.ticker.FuncFormatter(lambda steps, _: _fmt_steps(steps)))
     ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -382,6 +384,42 @@ def write_report(
     (out / REPORT_FILE).write_text(text)
     print(text)
     return text
+
+
+def status_lines(out: str | Path) -> list[str]:
+    """A line per cell folder under ``out``, finished or not: what ``sweep status`` prints.
+
+    State, env steps done (at the newest checkpoint while unfinished) of the budget, attempts, the
+    latest and the best evaluation, wall time and env steps/s so far, and a failed cell's last error
+    line. Only the cells' small files are read, so it answers at once while the sweep runs, from any
+    node that sees the output directory. Cells that have not started have no folder yet.
+    """
+    lines = []
+    for folder, cell in _cell_folders(Path(out)):
+        status = read_json(folder / STATUS_FILE)
+        state = status.get("state", "not started")
+        progress = status if state == "done" else read_json(folder / CHECKPOINT_FILE)
+        # a finished cell trained its budget (status files before num_timesteps was recorded have only that)
+        steps = int(progress.get("num_timesteps", progress.get("n_timesteps", 0) if state == "done" else 0))
+        budget = progress.get("n_timesteps") or (cell.n_timesteps if cell.n_timesteps > 0 else None)
+        parts = [cell.name, state, f"{_fmt_steps(steps)} of {_fmt_steps(budget) if budget else '?'} env steps"]
+        if status.get("attempts"):
+            parts.append(f"attempts {status['attempts']}")
+        if (folder / EVALUATIONS_FILE).is_file():
+            with np.load(folder / EVALUATIONS_FILE) as data:
+                timesteps, returns = data["timesteps"], data["results"].mean(axis=1)
+            if len(returns):
+                best = int(np.argmax(returns))
+                parts.append(
+                    f"last {_fmt_return(returns[-1])} @ {_fmt_steps(timesteps[-1])}, "
+                    f"best {_fmt_return(returns[best])} @ {_fmt_steps(timesteps[best])}"
+                )
+        if progress.get("wall_time"):
+            parts.append(f"{_fmt_time(progress['wall_time'])}, {steps / progress['wall_time']:.0f} env steps/s")
+        if state == "failed" and status.get("error"):
+            parts.append(f"error: {status['error'].strip().splitlines()[-1]}")
+        lines.append(" | ".join(parts))
+    return lines
 
 
 def export(out: str | Path, dest: str | Path) -> tuple[list[str], list[str]]:
