@@ -321,7 +321,7 @@ def test_an_exported_sweep_reports_the_same(tmp_path):
     oracle = ["PendulumV-v0=PendulumOracle-v0"]
     kept, original = write_report(tmp_path / "kept", oracles=oracle), write_report(tmp_path / "sw", oracles=oracle)
     original, unfinished_section = original.split("\n## Not finished\n")
-    assert "- rtd3_PendulumV-v0_s2: running" in unfinished_section
+    assert "- rtd3_PendulumV-v0_s2 | running | 0 of 1k env steps" in unfinished_section  # its status line
     assert kept.split("\n", 1)[1] == original.split("\n", 1)[1]  # all but the title and the unfinished cell
 
 

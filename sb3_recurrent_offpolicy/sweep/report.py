@@ -95,8 +95,7 @@ def load_runs(out: Path, source: str = "") -> tuple[list[Run], list[str]]:
     for folder, cell in _cell_folders(out):
         status = read_json(folder / STATUS_FILE)
         if not _finished(folder, status):
-            steps = status.get("num_timesteps", read_json(folder / CHECKPOINT_FILE).get("num_timesteps", 0))
-            unfinished.append(f"{cell.name}: {status.get('state', 'not started')} at {steps} env steps")
+            unfinished.append(status_line(folder, cell))
             continue
         with np.load(folder / EVALUATIONS_FILE) as data:
             successes = data["successes"].mean(axis=1) if "successes" in data else None
@@ -387,39 +386,41 @@ def write_report(
 
 
 def status_lines(out: str | Path) -> list[str]:
-    """A line per cell folder under ``out``, finished or not: what ``sweep status`` prints.
+    """A line per cell folder under ``out``, finished or not: what ``sweep status`` prints (see :func:`status_line`).
 
-    State, env steps done (at the newest checkpoint while unfinished) of the budget, attempts, the
-    latest and the best evaluation, wall time and env steps/s so far, and a failed cell's last error
-    line. Only the cells' small files are read, so it answers at once while the sweep runs, from any
-    node that sees the output directory. Cells that have not started have no folder yet.
+    Only the cells' small files are read, so it answers at once while the sweep runs, from any node
+    that sees the output directory. Cells the runner has not reached have no folder yet.
     """
-    lines = []
-    for folder, cell in _cell_folders(Path(out)):
-        status = read_json(folder / STATUS_FILE)
-        state = status.get("state", "not started")
-        progress = status if state == "done" else read_json(folder / CHECKPOINT_FILE)
-        # a finished cell trained its budget (status files before num_timesteps was recorded have only that)
-        steps = int(progress.get("num_timesteps", progress.get("n_timesteps", 0) if state == "done" else 0))
-        budget = progress.get("n_timesteps") or (cell.n_timesteps if cell.n_timesteps > 0 else None)
-        parts = [cell.name, state, f"{_fmt_steps(steps)} of {_fmt_steps(budget) if budget else '?'} env steps"]
-        if status.get("attempts"):
-            parts.append(f"attempts {status['attempts']}")
-        if (folder / EVALUATIONS_FILE).is_file():
-            with np.load(folder / EVALUATIONS_FILE) as data:
-                timesteps, returns = data["timesteps"], data["results"].mean(axis=1)
-            if len(returns):
-                best = int(np.argmax(returns))
-                parts.append(
-                    f"last {_fmt_return(returns[-1])} @ {_fmt_steps(timesteps[-1])}, "
-                    f"best {_fmt_return(returns[best])} @ {_fmt_steps(timesteps[best])}"
-                )
-        if progress.get("wall_time"):
-            parts.append(f"{_fmt_time(progress['wall_time'])}, {steps / progress['wall_time']:.0f} env steps/s")
-        if state == "failed" and status.get("error"):
-            parts.append(f"error: {status['error'].strip().splitlines()[-1]}")
-        lines.append(" | ".join(parts))
-    return lines
+    return [status_line(folder, cell) for folder, cell in _cell_folders(Path(out))]
+
+
+def status_line(folder: Path, cell: Cell) -> str:
+    """Where the cell in ``folder`` stands: state, env steps done (at the newest checkpoint while unfinished) of
+    the budget, attempts, the latest and the best evaluation, wall time and env steps/s so far, and a failed
+    cell's last error line."""
+    status = read_json(folder / STATUS_FILE)
+    state = status.get("state", "not started")
+    progress = status if state == "done" else read_json(folder / CHECKPOINT_FILE)
+    # a finished cell trained its budget (status files before num_timesteps was recorded have only that)
+    steps = int(progress.get("num_timesteps", progress.get("n_timesteps", 0) if state == "done" else 0))
+    budget = progress.get("n_timesteps") or (cell.n_timesteps if cell.n_timesteps > 0 else None)
+    parts = [cell.name, state, f"{_fmt_steps(steps)} of {_fmt_steps(budget) if budget else '?'} env steps"]
+    if status.get("attempts"):
+        parts.append(f"attempts {status['attempts']}")
+    if (folder / EVALUATIONS_FILE).is_file():
+        with np.load(folder / EVALUATIONS_FILE) as data:
+            timesteps, returns = data["timesteps"], data["results"].mean(axis=1)
+        if len(returns):
+            best = int(np.argmax(returns))
+            parts.append(
+                f"last {_fmt_return(returns[-1])} @ {_fmt_steps(timesteps[-1])}, "
+                f"best {_fmt_return(returns[best])} @ {_fmt_steps(timesteps[best])}"
+            )
+    if progress.get("wall_time"):
+        parts.append(f"{_fmt_time(progress['wall_time'])}, {steps / progress['wall_time']:.0f} env steps/s")
+    if state == "failed" and status.get("error"):
+        parts.append(f"error: {status['error'].strip().splitlines()[-1]}")
+    return " | ".join(parts)
 
 
 def export(out: str | Path, dest: str | Path) -> tuple[list[str], list[str]]:
