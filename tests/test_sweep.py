@@ -440,6 +440,16 @@ def test_status_has_a_line_per_cell_finished_or_not(tmp_path, capsys):
         "td3_PendulumV-v0_s0 | failed | 0 of 1k env steps | attempts 3 | error: ValueError: the env exploded",
         "td3_PendulumV-v0_s1 | not started | 0 of 1k env steps",
     ]
+    spec = tmp_path / "sweep.yml"  # its cells without a folder are pending; --only as the run selects them
+    spec.write_text("algos: [rtd3, td3]\nenvs: [PendulumV-v0]\nseeds: [0, 1, 2]\nn_timesteps: 1000\n")
+    assert main(["status", str(out), "--spec", str(spec)]) == 0
+    assert capsys.readouterr().out.splitlines()[4:] == ["rtd3_PendulumV-v0_s2 | pending", "td3_PendulumV-v0_s2 | pending"]
+    assert main(["status", str(out), "--spec", str(spec), "--only", "td3_*"]) == 0
+    assert [line.split(" | ")[:2] for line in capsys.readouterr().out.splitlines()] == [
+        ["td3_PendulumV-v0_s0", "failed"],
+        ["td3_PendulumV-v0_s1", "not started"],
+        ["td3_PendulumV-v0_s2", "pending"],
+    ]
     (tmp_path / "empty").mkdir()
     assert main(["status", str(tmp_path / "empty")]) == 0
     assert "no cell folders under" in capsys.readouterr().out

@@ -64,6 +64,8 @@ def _status_parser(commands: argparse._SubParsersAction) -> None:
         help="a line per cell of a sweep's output directory: state, env steps, evaluations, time (while it runs, too)",
     )
     status.add_argument("out", help="the sweep's output directory")
+    status.add_argument("--spec", help="the sweep file: its cells without a folder yet are listed as pending")
+    status.add_argument("--only", nargs="+", metavar="GLOB", help="only the cells whose folder name matches (as run's --only)")
 
 
 def _report_parser(commands: argparse._SubParsersAction) -> None:
@@ -182,7 +184,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     try:
         if args.command == "status":
-            lines = status_lines(args.out)
+            lines = status_lines(args.out, cells_from_spec(_read_spec(args.spec)) if args.spec else [], args.only)
             print("\n".join(lines) if lines else f"no cell folders under {args.out} yet")
             return 0
         if args.command == "export":

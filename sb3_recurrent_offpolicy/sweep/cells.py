@@ -264,6 +264,11 @@ def _sub_grid(sub: Mapping[str, Any], inherited: Mapping[str, Any]) -> list[Cell
     return cells_from_spec(sub, base)
 
 
+def matches(name: str, patterns: Sequence[str] | None) -> bool:
+    """Whether a cell's folder name matches one of the shell-style ``patterns`` (any name, without patterns)."""
+    return not patterns or any(fnmatch.fnmatchcase(name, pattern) for pattern in patterns)
+
+
 def select(cells: list[Cell], patterns: Sequence[str] | None) -> list[Cell]:
     """The cells whose folder name matches one of the shell-style ``patterns`` (all of them without patterns).
 
@@ -271,7 +276,7 @@ def select(cells: list[Cell], patterns: Sequence[str] | None) -> list[Cell]:
     """
     if not patterns:
         return cells
-    chosen = [cell for cell in cells if any(fnmatch.fnmatchcase(cell.name, pattern) for pattern in patterns)]
+    chosen = [cell for cell in cells if matches(cell.name, patterns)]
     if not chosen:
         raise ValueError(f"no cell's name matches {' '.join(patterns)}; the names are {', '.join(c.name for c in cells)}")
     return chosen

@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from sb3_recurrent_offpolicy.sweep.cells import CELL_FILE, Cell, parse_pairs, read_cell
+from sb3_recurrent_offpolicy.sweep.cells import CELL_FILE, Cell, matches, parse_pairs, read_cell
 from sb3_recurrent_offpolicy.sweep.training import CHECKPOINT_FILE, EVALUATIONS_FILE, STATUS_FILE, read_json, write_json
 
 REPORT_FILE = "report.md"
@@ -385,13 +385,19 @@ def write_report(
     return text
 
 
-def status_lines(out: str | Path) -> list[str]:
+def status_lines(out: str | Path, expected: Sequence[Cell] = (), only: Sequence[str] | None = None) -> list[str]:
     """A line per cell folder under ``out``, finished or not: what ``sweep status`` prints (see :func:`status_line`).
 
     Only the cells' small files are read, so it answers at once while the sweep runs, from any node
-    that sees the output directory. Cells the runner has not reached have no folder yet.
+    that sees the output directory. Cells the runner has not reached have no folder yet: those of
+    ``expected`` (a sweep file's cells) are listed after the others as ``pending``. ``only``: the
+    cells whose name matches one of these shell-style patterns (as ``sweep run --only``).
     """
-    return [status_line(folder, cell) for folder, cell in _cell_folders(Path(out))]
+    found = _cell_folders(Path(out))
+    names = {cell.name for _, cell in found}
+    lines = [(cell.name, status_line(folder, cell)) for folder, cell in found]
+    lines += [(cell.name, f"{cell.name} | pending") for cell in expected if cell.name not in names]
+    return [line for name, line in lines if matches(name, only)]
 
 
 def status_line(folder: Path, cell: Cell) -> str:
