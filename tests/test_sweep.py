@@ -221,6 +221,8 @@ def test_a_killed_sweep_resumes_without_retraining_finished_cells(tmp_path):
     output = first.communicate(timeout=120)[0]
     assert interrupted is not None, output
     assert first.returncode != 0 and "rerun the same command" in output, output
+    assert all(status(out, n).get("state") in ("done", "interrupted", None) for n in names)  # none left "running"
+    assert status(out, interrupted)["state"] == "interrupted"
     steps_before = json.loads((out / interrupted / "checkpoint.json").read_text())["num_timesteps"]
     evals_before = evaluations(out, interrupted)
     finished = {n: (out / n / "checkpoint.json").stat().st_mtime_ns for n in names if status(out, n).get("state") == "done"}

@@ -208,6 +208,9 @@ def run_sweep(
                 signal.signal(signum, handler)
             if started:
                 ray.shutdown()
+            for folder in todo:  # a worker stopped before it could record it (`sweep status` would say running)
+                if folder.status.get("state") == "running":
+                    folder.update_status(state="interrupted")
         failed = [name for name, status in statuses.items() if status.get("state") != "done"]
         print(
             f"sweep {out}: {len(cells) - len(failed)} of {len(cells)} cells finished"
