@@ -68,22 +68,12 @@ def project_model(
     return model
 
 
-def project_rate(
-    algo: str,
-    rnn: str,
-    batch: int,
-    length: int,
-    steps: int,
-    device: str,
-    policy_delay: int,
-    sizes: tuple = PAPER_SIZES,
-    burn_in: int = 0,
-) -> float:
-    model = project_model(algo, rnn, batch, length, device, policy_delay, sizes, burn_in)
+def project_rate(model: RecurrentTD3 | RecurrentSAC, steps: int, device: str) -> float:
+    """Updates/s of ``model.train`` over ``steps`` gradient steps (a model of :func:`project_model`)."""
     if device != "cpu":
         th.cuda.synchronize()
     start = time.perf_counter()
-    model.train(gradient_steps=steps, batch_size=batch)
+    model.train(gradient_steps=steps, batch_size=model.batch_size)
     if device != "cpu":
         th.cuda.synchronize()
     return steps / (time.perf_counter() - start)
@@ -132,9 +122,8 @@ def main() -> None:
             if args.device == "cpu" and os.path.exists(args.floor):
                 rates["floor"].append(floor_rate(args.floor, rnn, args.batch, args.len, args.steps, args.threads, sizes))
             for name, algo, delay, burn_in in runs:
-                rates[name].append(
-                    project_rate(algo, rnn, args.batch, args.len, args.steps, args.device, delay, sizes, burn_in)
-                )
+                model = project_model(algo, rnn, args.batch, args.len, args.device, delay, sizes, burn_in)
+                rates[name].append(project_rate(model, args.steps, args.device))
         med = {k: float(np.median(v)) for k, v in rates.items() if v}
         line = " | ".join(f"{k} {v:.2f}/s" for k, v in med.items())
         if "floor" in med:

@@ -167,8 +167,7 @@ def run_sweep(
         folders = [CellFolder(out, cell) for cell in cells]
         for folder in folders:
             folder.claim()
-            if folder.status.get("state") == "running":  # no other sweep runs here: an earlier one was stopped hard
-                folder.update_status(state="interrupted")
+            folder.mark_interrupted_if_running()  # no other sweep runs here: an earlier one was stopped hard
         budgets = {folder.cell.name: resolve_budget(folder.cell) for folder in folders}
         todo = [folder for folder in folders if _pending(folder, budgets[folder.cell.name])]
         statuses = {folder.cell.name: folder.status for folder in folders}
@@ -208,9 +207,8 @@ def run_sweep(
                 signal.signal(signum, handler)
             if started:
                 ray.shutdown()
-            for folder in todo:  # a worker stopped before it could record it (`sweep status` would say running)
-                if folder.status.get("state") == "running":
-                    folder.update_status(state="interrupted")
+            for folder in todo:  # the workers are gone: `sweep status` must not say running
+                folder.mark_interrupted_if_running()
         failed = [name for name, status in statuses.items() if status.get("state") != "done"]
         print(
             f"sweep {out}: {len(cells) - len(failed)} of {len(cells)} cells finished"

@@ -71,6 +71,14 @@ class CellFolder:
         write_json(self.path / STATUS_FILE, status)
         return status
 
+    def mark_interrupted_if_running(self) -> None:
+        """Record as ``interrupted`` a cell left ``running`` by a worker that was stopped before it could say so.
+
+        Only for where no worker can still be training the cell (under the sweep's lock, before or after its run).
+        """
+        if self.status.get("state") == "running":
+            self.update_status(state="interrupted")
+
     def claim(self) -> None:
         """Create the folder for ``cell``, or check that an existing one holds the same training."""
         recorded = self.path / CELL_FILE
