@@ -323,7 +323,8 @@ def test_an_exported_sweep_reports_the_same(tmp_path):
     oracle = ["PendulumV-v0=PendulumOracle-v0"]
     kept, original = write_report(tmp_path / "kept", oracles=oracle), write_report(tmp_path / "sw", oracles=oracle)
     original, unfinished_section = original.split("\n## Not finished\n")
-    assert "- rtd3_PendulumV-v0_s2 | running | 0 of 1k env steps" in unfinished_section  # its status line
+    # its status line (no sweep holds the folder, so nothing trains the cell recorded as running)
+    assert "- rtd3_PendulumV-v0_s2 | interrupted | 0 of 1k env steps" in unfinished_section
     assert kept.split("\n", 1)[1] == original.split("\n", 1)[1]  # all but the title and the unfinished cell
 
 
@@ -434,7 +435,10 @@ def test_status_has_a_line_per_cell_finished_or_not(tmp_path, capsys):
     (out / fresh.name).mkdir()
     (out / fresh.name / "cell.json").write_text(json.dumps(fresh.to_json()))  # claimed, never started
 
-    assert main(["status", str(out)]) == 0
+    from sb3_recurrent_offpolicy.sweep.runner import _sweep_lock
+
+    with _sweep_lock(out):  # a sweep runs there
+        assert main(["status", str(out)]) == 0
     assert capsys.readouterr().out.splitlines() == [
         "rtd3_PendulumV-v0_s0 | done | 1k of 1k env steps | last -200.0 @ 1k, best -200.0 @ 0.8k | 2 min, 10 env steps/s",
         "rtd3_PendulumV-v0_s1 | running | 0.4k of 1k env steps | attempts 2 | last -1100.0 @ 0.4k, best -900.0 @ 0.2k | "
@@ -442,6 +446,9 @@ def test_status_has_a_line_per_cell_finished_or_not(tmp_path, capsys):
         "td3_PendulumV-v0_s0 | failed | 0 of 1k env steps | attempts 3 | error: ValueError: the env exploded",
         "td3_PendulumV-v0_s1 | not started | 0 of 1k env steps",
     ]
+    # no sweep holds the folder (one was killed, or its machine shut down): nothing is training the running cell
+    assert main(["status", str(out)]) == 0
+    assert capsys.readouterr().out.splitlines()[1].startswith("rtd3_PendulumV-v0_s1 | interrupted | 0.4k of 1k")
     spec = tmp_path / "sweep.yml"  # its cells without a folder are pending; --only as the run selects them
     spec.write_text("algos: [rtd3, td3]\nenvs: [PendulumV-v0]\nseeds: [0, 1, 2]\nn_timesteps: 1000\n")
     assert main(["status", str(out), "--spec", str(spec)]) == 0

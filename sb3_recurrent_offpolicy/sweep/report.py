@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from sb3_recurrent_offpolicy.sweep.cells import CELL_FILE, Cell, matches, parse_pairs, read_cell
+from sb3_recurrent_offpolicy.sweep.runner import sweep_holder
 from sb3_recurrent_offpolicy.sweep.training import CHECKPOINT_FILE, EVALUATIONS_FILE, STATUS_FILE, read_json, write_json
 
 REPORT_FILE = "report.md"
@@ -92,10 +93,11 @@ def _cell_folders(out: Path) -> list[tuple[Path, Cell]]:
 def load_runs(out: Path, source: str = "") -> tuple[list[Run], list[str]]:
     """The finished cells under ``out`` (labelled ``source``), and a line per unfinished one."""
     runs, unfinished = [], []
+    swept = sweep_holder(out) is not None
     for folder, cell in _cell_folders(out):
         status = read_json(folder / STATUS_FILE)
         if not _finished(folder, status):
-            unfinished.append(status_line(folder, cell))
+            unfinished.append(status_line(folder, cell, swept))
             continue
         with np.load(folder / EVALUATIONS_FILE) as data:
             successes = data["successes"].mean(axis=1) if "successes" in data else None
@@ -395,17 +397,25 @@ def status_lines(out: str | Path, expected: Sequence[Cell] = (), only: Sequence[
     """
     found = _cell_folders(Path(out))
     names = {cell.name for _, cell in found}
-    lines = [(cell.name, status_line(folder, cell)) for folder, cell in found]
+    swept = sweep_holder(out) is not None
+    lines = [(cell.name, status_line(folder, cell, swept)) for folder, cell in found]
     lines += [(cell.name, f"{cell.name} | pending") for cell in expected if cell.name not in names]
     return [line for name, line in lines if matches(name, only)]
 
 
-def status_line(folder: Path, cell: Cell) -> str:
+def status_line(folder: Path, cell: Cell, swept: bool = True) -> str:
     """Where the cell in ``folder`` stands: state, env steps done (at the newest checkpoint while unfinished) of
     the budget, attempts, the latest and the best evaluation, wall time and env steps/s so far, and a failed
-    cell's last error line."""
+    cell's last error line.
+
+    ``swept``: whether a sweep holds the output directory's lock. Without one, a cell recorded as running
+    was left so by a sweep stopped too hard to say (killed, its machine shut down): it is shown as
+    ``interrupted``, as the next ``sweep run`` records it before resuming it.
+    """
     status = read_json(folder / STATUS_FILE)
     state = status.get("state", "not started")
+    if state == "running" and not swept:
+        state = "interrupted"
     progress = status if state == "done" else read_json(folder / CHECKPOINT_FILE)
     # a finished cell trained its budget (status files before num_timesteps was recorded have only that)
     steps = int(progress.get("num_timesteps", progress.get("n_timesteps", 0) if state == "done" else 0))

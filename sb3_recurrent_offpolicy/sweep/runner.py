@@ -224,19 +224,31 @@ LOCK_FILE = ".sweep.lock"
 def _sweep_lock(out: Path) -> Iterator[None]:
     """Hold ``out/.sweep.lock`` while a sweep runs there: two sweeps training the same cells would spoil them."""
     lock, me = out / LOCK_FILE, {"host": os.uname().nodename, "pid": os.getpid()}
-    if lock.is_file():
-        holder = json.loads(lock.read_text() or "{}")
-        alive = holder.get("host") != me["host"] or _pid_alive(int(holder.get("pid", -1)))
-        if alive:
-            raise RuntimeError(
-                f"Another sweep runs in {out} (pid {holder.get('pid')} on {holder.get('host')}): wait for it or stop it. "
-                f"If it is gone (its machine was shut down), delete {lock}."
-            )
+    holder = sweep_holder(out)
+    if holder is not None:
+        raise RuntimeError(
+            f"Another sweep runs in {out} (pid {holder.get('pid')} on {holder.get('host')}): wait for it or stop it. "
+            f"If it is gone (its machine was shut down), delete {lock}."
+        )
     lock.write_text(json.dumps(me))
     try:
         yield
     finally:
         lock.unlink(missing_ok=True)
+
+
+def sweep_holder(out: str | Path) -> dict[str, Any] | None:
+    """The sweep that holds ``out``'s lock (its ``host`` and ``pid``), or ``None`` where no sweep can be running there.
+
+    A lock left by a process of this machine that is gone (killed, the machine restarted) holds nothing;
+    one taken on another machine is assumed held, since its process cannot be checked from here.
+    """
+    lock = Path(out) / LOCK_FILE
+    if not lock.is_file():
+        return None
+    holder = json.loads(lock.read_text() or "{}")
+    alive = holder.get("host") != os.uname().nodename or _pid_alive(int(holder.get("pid", -1)))
+    return holder if alive else None
 
 
 def _pid_alive(pid: int) -> bool:
