@@ -442,7 +442,7 @@ def test_status_has_a_line_per_cell_finished_or_not(tmp_path, capsys):
     assert capsys.readouterr().out.splitlines() == [
         "rtd3_PendulumV-v0_s0 | done | 1k of 1k env steps | last -200.0 @ 1k, best -200.0 @ 0.8k | 2 min, 10 env steps/s",
         "rtd3_PendulumV-v0_s1 | running | 0.4k of 1k env steps | attempts 2 | last -1100.0 @ 0.4k, best -900.0 @ 0.2k | "
-        "8 s, 50 env steps/s",
+        "8 s, 50 env steps/s, 12 s to go at that rate",
         "td3_PendulumV-v0_s0 | failed | 0 of 1k env steps | attempts 3 | error: ValueError: the env exploded",
         "td3_PendulumV-v0_s1 | not started | 0 of 1k env steps",
     ]

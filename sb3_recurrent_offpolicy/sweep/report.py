@@ -405,8 +405,8 @@ def status_lines(out: str | Path, expected: Sequence[Cell] = (), only: Sequence[
 
 def status_line(folder: Path, cell: Cell, swept: bool = True) -> str:
     """Where the cell in ``folder`` stands: state, env steps done (at the newest checkpoint while unfinished) of
-    the budget, attempts, the latest and the best evaluation, wall time and env steps/s so far, and a failed
-    cell's last error line.
+    the budget, attempts, the latest and the best evaluation, wall time and env steps/s so far (with the time
+    the rest of an unfinished budget takes at that rate), and a failed cell's last error line.
 
     ``swept``: whether a sweep holds the output directory's lock. Without one, a cell recorded as running
     was left so by a sweep stopped too hard to say (killed, its machine shut down): it is shown as
@@ -433,7 +433,11 @@ def status_line(folder: Path, cell: Cell, swept: bool = True) -> str:
                 f"best {_fmt_return(returns[best])} @ {_fmt_steps(timesteps[best])}"
             )
     if progress.get("wall_time"):
-        parts.append(f"{_fmt_time(progress['wall_time'])}, {steps / progress['wall_time']:.0f} env steps/s")
+        rate = steps / progress["wall_time"]
+        timing = f"{_fmt_time(progress['wall_time'])}, {rate:.0f} env steps/s"
+        if state != "done" and budget and rate > 0 and budget > steps:
+            timing += f", {_fmt_time((budget - steps) / rate)} to go at that rate"
+        parts.append(timing)
     if state == "failed" and status.get("error"):
         parts.append(f"error: {status['error'].strip().splitlines()[-1]}")
     return " | ".join(parts)
