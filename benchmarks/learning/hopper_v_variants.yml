@@ -9,8 +9,8 @@
 #          with no loss on them (the windows and the losses unchanged); the CPU setting starts each window mid-episode
 #          from a zero state, so its first steps cannot draw on the velocities' history that Hopper-V's positions must
 #          be read from, while acting carries the state over the whole episode. The RNN runs over 128 steps per
-#          window: an update takes 1.5-2x as long (docs/benchmarks.md, "Update speed"), about 4.5 h a cell; seed 0
-#          is running (docs/benchmarks.md, the Hopper section)
+#          window: an update takes 1.5-2x as long (docs/benchmarks.md, "Update speed"), about 5.5 h a cell beside
+#          another training; seed 0: 162.1, 0.07 (docs/benchmarks.md, "The Hopper-V variants")
 # Same protocol as hopper_cpu.yml: 300k env steps, 10 deterministic episodes every 10k; the oracle and the
 # Markovian TD3 are hopper_cpu.yml's. A first pass runs seed 0 of each variant:
 #   python -m sb3_recurrent_offpolicy.sweep run --spec benchmarks/learning/hopper_v_variants.yml --out ../runs/hopper_v --only '*_s0'
