@@ -435,7 +435,7 @@ def test_status_has_a_line_per_cell_finished_or_not(tmp_path, capsys):
     (out / fresh.name).mkdir()
     (out / fresh.name / "cell.json").write_text(json.dumps(fresh.to_json()))  # claimed, never started
 
-    from sb3_recurrent_offpolicy.sweep.runner import _sweep_lock
+    from sb3_recurrent_offpolicy.sweep.runner import LOCK_FILE, _sweep_lock
 
     with _sweep_lock(out):  # a sweep runs there
         assert main(["status", str(out)]) == 0
@@ -449,10 +449,10 @@ def test_status_has_a_line_per_cell_finished_or_not(tmp_path, capsys):
     # no sweep holds the folder (one was killed, or its machine shut down): nothing is training the running cell
     assert main(["status", str(out)]) == 0
     assert capsys.readouterr().out.splitlines()[1].startswith("rtd3_PendulumV-v0_s1 | interrupted | 0.4k of 1k")
-    (out / ".sweep.lock").write_text(json.dumps({"host": "another-node", "pid": 1}))  # held on a node not seen from here
+    (out / LOCK_FILE).write_text(json.dumps({"host": "another-node", "pid": 1}))  # held on a node not seen from here
     assert main(["status", str(out)]) == 0
     assert capsys.readouterr().out.splitlines()[1].startswith("rtd3_PendulumV-v0_s1 | running | 0.4k of 1k")
-    (out / ".sweep.lock").unlink()
+    (out / LOCK_FILE).unlink()
     spec = tmp_path / "sweep.yml"  # its cells without a folder are pending; --only as the run selects them
     spec.write_text("algos: [rtd3, td3]\nenvs: [PendulumV-v0]\nseeds: [0, 1, 2]\nn_timesteps: 1000\n")
     assert main(["status", str(out), "--spec", str(spec)]) == 0

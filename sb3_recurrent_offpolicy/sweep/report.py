@@ -403,7 +403,7 @@ def status_lines(out: str | Path, expected: Sequence[Cell] = (), only: Sequence[
     return [line for name, line in lines if matches(name, only)]
 
 
-def status_line(folder: Path, cell: Cell, swept: bool = True) -> str:
+def status_line(folder: Path, cell: Cell, swept: bool) -> str:
     """Where the cell in ``folder`` stands: state, env steps done (at the newest checkpoint while unfinished) of
     the budget, attempts, the latest and the best evaluation, wall time and env steps/s so far (with the time
     the rest of an unfinished budget takes at that rate), and a failed cell's last error line.
