@@ -156,6 +156,9 @@ def test_a_cell_trains_through_rl_zoo3_and_an_extended_budget_resumes_it(tmp_pat
     second = train_cell(longer, log_output=False)
     assert second["num_timesteps"] == 500 and second["attempts"] == 2
     assert second["peak_rss_mb"] >= first["peak_rss_mb"]  # the largest over the attempts
+    # the final checkpoint's stretch: from the resumed attempt's start (the first one's end) to its end
+    since = longer.checkpoint
+    assert since["recent_env_steps"] == 100 and 0 < since["recent_seconds"] < second["wall_time"] - first["wall_time"] + 1e-6
     np.testing.assert_array_equal(evaluations(tmp_path, folder.cell.name), [100, 200, 300, 400, 500])
     from sb3_recurrent_offpolicy import RecurrentTD3
 
@@ -423,8 +426,10 @@ def test_status_has_a_line_per_cell_finished_or_not(tmp_path, capsys):
     (out / running.name).mkdir()
     (out / running.name / "cell.json").write_text(json.dumps(running.to_json()))
     (out / running.name / "status.json").write_text(json.dumps({"state": "running", "attempts": 2}))
+    # 200 env steps in 6 s since the previous checkpoint: the rate the rest of the budget is timed at
     record = {"folder": "checkpoints/000000000400", "num_timesteps": 400, "n_timesteps": 1000, "wall_time": 8.0}
-    (out / running.name / "checkpoint.json").write_text(json.dumps(record))
+    record_since = {**record, "recent_env_steps": 200, "recent_seconds": 6.0}
+    (out / running.name / "checkpoint.json").write_text(json.dumps(record_since))
     np.savez(out / running.name / "evaluations.npz", timesteps=np.array([200, 400]), results=np.array([[-900.0], [-1100.0]]))
     failed = Cell(algo="td3", env="PendulumV-v0", seed=0, n_timesteps=1000, eval_freq=100, eval_episodes=2)
     (out / failed.name).mkdir()
@@ -442,10 +447,14 @@ def test_status_has_a_line_per_cell_finished_or_not(tmp_path, capsys):
     assert capsys.readouterr().out.splitlines() == [
         "rtd3_PendulumV-v0_s0 | done | 1k of 1k env steps | last -200.0 @ 1k, best -200.0 @ 0.8k | 2 min, 10 env steps/s",
         "rtd3_PendulumV-v0_s1 | running | 0.4k of 1k env steps | attempts 2 | last -1100.0 @ 0.4k, best -900.0 @ 0.2k | "
-        "8 s, 50 env steps/s, 12 s to go at that rate",
+        "8 s, 50 env steps/s, 18 s to go at the last 0.2k's 33 env steps/s",
         "td3_PendulumV-v0_s0 | failed | 0 of 1k env steps | attempts 3 | error: ValueError: the env exploded",
         "td3_PendulumV-v0_s1 | not started | 0 of 1k env steps",
     ]
+    (out / running.name / "checkpoint.json").write_text(json.dumps(record))  # written before the stretch was recorded
+    with _sweep_lock(out):
+        assert main(["status", str(out)]) == 0
+    assert capsys.readouterr().out.splitlines()[1].endswith("8 s, 50 env steps/s, 12 s to go at that rate")
     # no sweep holds the folder (one was killed, or its machine shut down): nothing is training the running cell
     assert main(["status", str(out)]) == 0
     assert capsys.readouterr().out.splitlines()[1].startswith("rtd3_PendulumV-v0_s1 | interrupted | 0.4k of 1k")

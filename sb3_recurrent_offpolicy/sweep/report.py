@@ -406,7 +406,8 @@ def status_lines(out: str | Path, expected: Sequence[Cell] = (), only: Sequence[
 def status_line(folder: Path, cell: Cell, swept: bool) -> str:
     """Where the cell in ``folder`` stands: state, env steps done (at the newest checkpoint while unfinished) of
     the budget, attempts, the latest and the best evaluation, wall time and env steps/s so far (with the time
-    the rest of an unfinished budget takes at that rate), and a failed cell's last error line.
+    the rest of an unfinished budget takes at the rate since the checkpoint before the newest: the whole run's
+    includes the fast warm-up before ``learning_starts``), and a failed cell's last error line.
 
     ``swept``: whether a sweep holds the output directory's lock. Without one, a cell recorded as running
     was left so by a sweep stopped too hard to say (killed, its machine shut down): it is shown as
@@ -436,7 +437,12 @@ def status_line(folder: Path, cell: Cell, swept: bool) -> str:
         rate = steps / progress["wall_time"]
         timing = f"{_fmt_time(progress['wall_time'])}, {rate:.0f} env steps/s"
         if state != "done" and budget and rate > 0 and budget > steps:
-            timing += f", {_fmt_time((budget - steps) / rate)} to go at that rate"
+            recent, seconds = progress.get("recent_env_steps", 0), progress.get("recent_seconds", 0)
+            which = "that rate"  # checkpoints written before the recent stretch was recorded
+            if recent > 0 and seconds > 0:
+                rate = recent / seconds
+                which = f"the last {_fmt_steps(recent)}'s {rate:.0f} env steps/s"
+            timing += f", {_fmt_time((budget - steps) / rate)} to go at {which}"
         parts.append(timing)
     if state == "failed" and status.get("error"):
         parts.append(f"error: {status['error'].strip().splitlines()[-1]}")

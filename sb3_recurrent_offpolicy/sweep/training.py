@@ -175,6 +175,8 @@ def _make_callback(folder: CellFolder, manager: Any, eval_callback: Any, before:
             self.started = time.time()
             self.saved_at = -1
             self.due = False
+            # the env steps and wall time of the previous checkpoint, for the rate since it
+            self.previous = (int(before.get("num_timesteps", 0)), float(before.get("wall_time", 0.0)))
 
         def _save(self) -> None:
             if self.saved_at == self.num_timesteps:
@@ -182,9 +184,18 @@ def _make_callback(folder: CellFolder, manager: Any, eval_callback: Any, before:
             wall = float(before.get("wall_time", 0.0)) + time.time() - self.started
             # the largest over the attempts: a resumed attempt's process starts afresh
             peaks = [peak for peak in (before.get("peak_rss_mb"), peak_resident_mib()) if peak is not None]
-            state = {"n_timesteps": total, "wall_time": wall, "peak_rss_mb": round(max(peaks), 1) if peaks else None}
+            state = {
+                "n_timesteps": total,
+                "wall_time": wall,
+                "peak_rss_mb": round(max(peaks), 1) if peaks else None,
+                # the stretch since the previous checkpoint: its rate is today's, where the whole run's includes the
+                # warm-up before learning_starts and every earlier attempt's machine load
+                "recent_env_steps": self.num_timesteps - self.previous[0],
+                "recent_seconds": wall - self.previous[1],
+            }
             folder.save_checkpoint(self.model, str(manager.env_name), _eval_history(eval_callback), state)
             self.saved_at = self.num_timesteps
+            self.previous = (self.num_timesteps, wall)
 
         def _on_step(self) -> bool:
             # SB3 calls on_step before it stores the step's transition: the checkpoint waits for the rollout's end
