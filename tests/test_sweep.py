@@ -142,7 +142,9 @@ def test_a_folder_of_another_setting_is_refused(tmp_path):
 def test_a_cell_trains_through_rl_zoo3_and_an_extended_budget_resumes_it(tmp_path):
     folder = CellFolder(tmp_path, tiny_cell(n_timesteps=300))
     folder.claim()
-    first = train_cell(folder, log_output=False)
+    budgets = []  # the budget the status gives while the cell trains (the done status is written after)
+    first = train_cell(folder, progress=lambda steps: budgets.append(folder.status.get("n_timesteps")), log_output=False)
+    assert budgets and set(budgets) == {300}
     assert first["state"] == "done" and first["num_timesteps"] == 300 and first["attempts"] == 1
     assert first["peak_rss_mb"] > 50  # this process's, torch and gymnasium loaded
     np.testing.assert_array_equal(evaluations(tmp_path, folder.cell.name), [100, 200, 300])
@@ -472,6 +474,13 @@ def test_status_has_a_line_per_cell_finished_or_not(tmp_path, capsys):
         ["td3_PendulumV-v0_s1", "not started"],
         ["td3_PendulumV-v0_s2", "pending"],
     ]
+    # before its first checkpoint, a cell whose budget is its entry's (n_timesteps -1) reads it from its status
+    (out / running.name / "checkpoint.json").unlink()
+    (out / running.name / "evaluations.npz").unlink()
+    (out / running.name / "status.json").write_text(json.dumps({"state": "running", "attempts": 3, "n_timesteps": 1000}))
+    with _sweep_lock(out):
+        assert main(["status", str(out), "--only", running.name]) == 0
+    assert capsys.readouterr().out.splitlines() == ["rtd3_PendulumV-v0_s1 | running | 0 of 1k env steps | attempts 3"]
     (tmp_path / "empty").mkdir()
     assert main(["status", str(tmp_path / "empty")]) == 0
     assert "no cell folders under" in capsys.readouterr().out

@@ -270,6 +270,7 @@ def zoo_hooks(folder: CellFolder, progress: Callable[[int], None] | None = None)
     def make_learn(original: Callable) -> Callable:
         def learn(self, model):
             total = report["n_timesteps"] = int(self.n_timesteps)
+            folder.update_status(n_timesteps=total)  # the budget, for `sweep status` before the first checkpoint
             evals = [c for c in self.callbacks if isinstance(c, EvalCallback)]
             if not evals:
                 raise RuntimeError("rl-zoo3 made no EvalCallback for this cell: a sweep cell needs --eval-freq > 0")
