@@ -481,6 +481,12 @@ def test_status_has_a_line_per_cell_finished_or_not(tmp_path, capsys):
     with _sweep_lock(out):
         assert main(["status", str(out), "--only", running.name]) == 0
     assert capsys.readouterr().out.splitlines() == ["rtd3_PendulumV-v0_s1 | running | 0 of 1k env steps | attempts 3"]
+    # a finished cell given a longer budget: its status has the new one before its checkpoint does
+    (out / running.name / "checkpoint.json").write_text(json.dumps(record))
+    (out / running.name / "status.json").write_text(json.dumps({"state": "running", "attempts": 4, "n_timesteps": 2000}))
+    with _sweep_lock(out):
+        assert main(["status", str(out), "--only", running.name]) == 0
+    assert capsys.readouterr().out.splitlines()[0].startswith("rtd3_PendulumV-v0_s1 | running | 0.4k of 2k env steps")
     (tmp_path / "empty").mkdir()
     assert main(["status", str(tmp_path / "empty")]) == 0
     assert "no cell folders under" in capsys.readouterr().out

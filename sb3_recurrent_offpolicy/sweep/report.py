@@ -420,7 +420,8 @@ def status_line(folder: Path, cell: Cell, swept: bool) -> str:
     progress = status if state == "done" else read_json(folder / CHECKPOINT_FILE)
     # a finished cell trained its budget (status files before num_timesteps was recorded have only that)
     steps = int(progress.get("num_timesteps", progress.get("n_timesteps", 0) if state == "done" else 0))
-    budget = progress.get("n_timesteps") or status.get("n_timesteps") or (cell.n_timesteps if cell.n_timesteps > 0 else None)
+    # the status's budget is the newest (written as training starts: a longer -n shows before the next checkpoint)
+    budget = status.get("n_timesteps") or progress.get("n_timesteps") or (cell.n_timesteps if cell.n_timesteps > 0 else None)
     parts = [cell.name, state, f"{_fmt_steps(steps)} of {_fmt_steps(budget) if budget else '?'} env steps"]
     if status.get("attempts"):
         parts.append(f"attempts {status['attempts']}")
