@@ -74,7 +74,7 @@ KeyToDoor-v0:
 # rsacd_gamma0.9 and rsacd of benchmarks/learning/novel.yml; RecurrentPPO 440.9 +- 83.5 at 100k; docs/benchmarks.md).
 # At RecurrentPPO's 100k (cell rsacd_CartPoleNoVel-v1_100k, 3 seeds): final 498.7 +- 1.7, first past 440.9 at
 # 15k, 17.5k and 27.5k; over 20k-25k those runs score 234.3, 500.0 and 237.0 (docs/benchmarks.md).
-# MountainCarNoVel-v0, run once (seed 0, 250k steps): it never reaches the flag (-200 at every evaluation and in
+# MountainCarNoVel-v0, run on seeds 0 and 1 (250k steps): neither reaches the flag (-200 at every evaluation and in
 # every training episode), nor does RecurrentPPO on 3 seeds at 1M (neither has an exploration bonus).
 # LunarLanderNoVel-v3 with this file's default target entropy (0.98 log|A| = 1.36 nats of 1.39): one seed stopped at
 # 450k, not learning (-1340 at 450k; docs/benchmarks.md). The policy held its entropy at the target, as near uniform
