@@ -559,7 +559,7 @@ def test_each_committed_result_is_a_cell_of_its_sweep_file(name):
 
 
 def test_a_second_sweep_on_the_same_folder_is_refused_and_a_stale_lock_is_taken_over(tmp_path):
-    from sb3_recurrent_offpolicy.sweep.runner import LOCK_FILE, _sweep_lock
+    from sb3_recurrent_offpolicy.sweep.runner import LOCK_FILE, _sweep_lock, sweep_holder
 
     with _sweep_lock(tmp_path):
         assert json.loads((tmp_path / LOCK_FILE).read_text())["pid"] > 0
@@ -571,6 +571,21 @@ def test_a_second_sweep_on_the_same_folder_is_refused_and_a_stale_lock_is_taken_
     (tmp_path / LOCK_FILE).write_text(json.dumps({"host": os.uname().nodename, "pid": int(dead.stdout)}))
     with _sweep_lock(tmp_path):  # the process that held it is gone
         pass
+    me = {"host": os.uname().nodename, "pid": os.getpid()}
+    (tmp_path / LOCK_FILE).write_text(json.dumps(me))  # a lock without the process's identity: its pid decides
+    assert sweep_holder(tmp_path) == me
+    (tmp_path / LOCK_FILE).unlink()
+    with _sweep_lock(tmp_path):  # this process's own identity, as a lock records it
+        mine = json.loads((tmp_path / LOCK_FILE).read_text())
+    if sys.platform.startswith("linux"):  # /proc tells a live pid that is not the holder's process: it holds nothing
+        assert {"boot", "started"} <= mine.keys()
+        (tmp_path / LOCK_FILE).write_text(json.dumps(mine))
+        assert sweep_holder(tmp_path) == mine
+        for key, other in (("started", "1"), ("boot", "an-earlier-boot")):
+            (tmp_path / LOCK_FILE).write_text(json.dumps({**mine, key: other}))
+            assert sweep_holder(tmp_path) is None, key
+            with _sweep_lock(tmp_path):  # taken over
+                pass
 
 
 def test_only_selects_cells_by_folder_name_and_names_them_when_nothing_matches():

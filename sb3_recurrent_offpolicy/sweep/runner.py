@@ -223,12 +223,12 @@ LOCK_FILE = ".sweep.lock"
 @contextlib.contextmanager
 def _sweep_lock(out: Path) -> Iterator[None]:
     """Hold ``out/.sweep.lock`` while a sweep runs there: two sweeps training the same cells would spoil them."""
-    lock, me = out / LOCK_FILE, {"host": os.uname().nodename, "pid": os.getpid()}
+    lock, me = out / LOCK_FILE, {"host": os.uname().nodename, "pid": os.getpid(), **_process_identity(os.getpid())}
     holder = sweep_holder(out)
     if holder is not None:
         raise RuntimeError(
             f"Another sweep runs in {out} (pid {holder.get('pid')} on {holder.get('host')}): wait for it or stop it. "
-            f"If it is gone (its machine was shut down), delete {lock}."
+            f"If it is gone (it ran on another machine, since shut down), delete {lock}."
         )
     lock.write_text(json.dumps(me))
     try:
@@ -240,15 +240,33 @@ def _sweep_lock(out: Path) -> Iterator[None]:
 def sweep_holder(out: str | Path) -> dict[str, Any] | None:
     """The sweep that holds ``out``'s lock (its ``host`` and ``pid``), or ``None`` where no sweep can be running there.
 
-    A lock left by a process of this machine that is gone (killed, the machine restarted) holds nothing;
-    one taken on another machine is assumed held, since its process cannot be checked from here.
+    A lock left by a process of this machine that is gone (killed, the machine restarted) holds nothing, even where
+    its pid now belongs to another process (pids are reused, soonest after a restart): the lock records the boot and
+    the process's start time where Linux's /proc has them. One taken on another machine is assumed held, since its
+    process cannot be checked from here.
     """
     lock = Path(out) / LOCK_FILE
     if not lock.is_file():
         return None
     holder = json.loads(lock.read_text() or "{}")
-    alive = holder.get("host") != os.uname().nodename or _pid_alive(int(holder.get("pid", -1)))
-    return holder if alive else None
+    if holder.get("host") != os.uname().nodename:
+        return holder
+    pid = int(holder.get("pid", -1))
+    now = _process_identity(pid) if _pid_alive(pid) else None
+    if now is None or any(key in holder and key in now and holder[key] != now[key] for key in ("boot", "started")):
+        return None
+    return holder
+
+
+def _process_identity(pid: int) -> dict[str, str]:
+    """What tells process ``pid`` apart from a later one given the same pid: this boot's id and the process's start
+    time (clock ticks after boot), from /proc; empty where /proc lacks them (not Linux)."""
+    identity = {}
+    with contextlib.suppress(OSError):
+        identity["boot"] = Path("/proc/sys/kernel/random/boot_id").read_text().strip()
+    with contextlib.suppress(OSError, IndexError):  # field 22 of stat, counted after the parenthesised command name
+        identity["started"] = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[19]
+    return identity
 
 
 def _pid_alive(pid: int) -> bool:
