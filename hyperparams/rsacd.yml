@@ -79,9 +79,9 @@ KeyToDoor-v0:
 # LunarLanderNoVel-v3 with this file's default target entropy (0.98 log|A| = 1.36 nats of 1.39): one seed stopped at
 # 450k, not learning (-1340 at 450k; docs/benchmarks.md). The policy held its entropy at the target, as near uniform
 # as that demands, while the temperature ran away (2.8 at 50k, 21.6 at 200k, 121 at 450k; Q values 44 -> 4470): the
-# entropy bonus drowned the rewards. The entry targets 0.7 log|A| instead, as CartPole's does: seeds 0 and 1 learn
-# (41.3 and 60.2 over 1M-1.25M, best 126 and 197; temperature 0.45 and 0.41 at the end), far from 200 (solved);
-# seed 2 still to run.
+# entropy bonus drowned the rewards. The entry targets 0.7 log|A| instead, as CartPole's does: seeds 0, 1 and 2 learn
+# (41.3, 60.2 and 142.7 over 1M-1.25M, 81.4 +- 44.0; best 126, 197 and 199; temperature 0.45, 0.41 and 0.39 at the
+# end), far from 200 (solved).
 CartPoleNoVel-v1:
   <<: *cartpole
   n_timesteps: 25000
