@@ -74,14 +74,14 @@ KeyToDoor-v0:
 # rsacd_gamma0.9 and rsacd of benchmarks/learning/novel.yml; RecurrentPPO 440.9 +- 83.5 at 100k; docs/benchmarks.md).
 # At RecurrentPPO's 100k (cell rsacd_CartPoleNoVel-v1_100k, 3 seeds): final 498.7 +- 1.7, first past 440.9 at
 # 15k, 17.5k and 27.5k; over 20k-25k those runs score 234.3, 500.0 and 237.0 (docs/benchmarks.md).
-# MountainCarNoVel-v0, run on seeds 0 and 1 (250k steps): neither reaches the flag (-200 at every evaluation and in
+# MountainCarNoVel-v0, run on seeds 0, 1 and 2 (250k steps): none reaches the flag (-200 at every evaluation and in
 # every training episode), nor does RecurrentPPO on 3 seeds at 1M (neither has an exploration bonus).
 # LunarLanderNoVel-v3 with this file's default target entropy (0.98 log|A| = 1.36 nats of 1.39): one seed stopped at
 # 450k, not learning (-1340 at 450k; docs/benchmarks.md). The policy held its entropy at the target, as near uniform
 # as that demands, while the temperature ran away (2.8 at 50k, 21.6 at 200k, 121 at 450k; Q values 44 -> 4470): the
 # entropy bonus drowned the rewards. The entry targets 0.7 log|A| instead, as CartPole's does: seeds 0, 1 and 2 learn
 # (41.3, 60.2 and 142.7 over 1M-1.25M, 81.4 +- 44.0; best 126, 197 and 199; temperature 0.45, 0.41 and 0.39 at the
-# end), far from 200 (solved).
+# end), far from 200 (solved) and from RecurrentPPO's 186.0 +- 21.8 at 5M (2 seeds).
 CartPoleNoVel-v1:
   <<: *cartpole
   n_timesteps: 25000
