@@ -1,9 +1,9 @@
-# Hopper-P steadiness (issue: evidence on the paper's benchmarks): the CPU setting
-# (`--conf-file cpu`: LSTM 64, MLP [64, 64], `oa`, 16 windows of 64 steps) reaches 0.67 of the oracle on HopperP-v0
-# by 300k steps (hopper_cpu.yml, mean of 3 seeds), against the 0.7 asked, and 0.65 on the full state
-# (hopper_oracle_rtd3.yml): it learns to hop at TD3's pace but falls back often, so the lever is the setting's
-# steadiness, not memory. Each variant keeps the 1024 transitions per update, so a cell but mlp256's costs what a
-# hopper_cpu.yml cell costs (about 2.3 h on one core):
+# Hopper-P steadiness (issue: evidence on the paper's benchmarks): the CPU setting (`--conf-file cpu`: LSTM 64, MLP
+# [64, 64], `oa`, 16 windows of 64 steps) reaches 0.67 of the oracle on HopperP-v0 by 300k steps (hopper_cpu.yml, mean
+# of 3 seeds), against the 0.7 asked, and 0.65 on the full state on its first seed (hopper_oracle_rtd3.yml; its seed 1
+# later scored 1.00): it learns to hop at TD3's pace but falls back often, so the lever tried here is the setting's
+# steadiness. Each variant keeps the 1024 transitions per update, so a cell but mlp256's costs what a hopper_cpu.yml
+# cell costs (about 2.3 h on one core):
 #   ctx16  context 16 with 64 windows: 4x as many independent starts per batch (TD3 samples 256 independent
 #          transitions); Hopper-P needs little memory (the velocities are two positions apart)
 #   normobs  rl-zoo3's observation normalisation (VecNormalize, running mean and std, rewards left as they are):
@@ -13,9 +13,10 @@
 #   gamma98  discount 0.98, rl-zoo3's TD3 value for the PyBullet envs (the oracle and the Markovian TD3 use it):
 #            a shorter horizon gives the critic a smaller, less noisy target
 #   mlp256  the paper's MLP heads, [256, 256], on the CPU setting's LSTM 64 and batch: the full-state check
-#           (hopper_oracle_rtd3.yml) hops as high as TD3 but falls back often, and its [64, 64] heads are a sixth
-#           to a fifth of TD3's [400, 300] in width; 13 env steps/s in training, about 6.4 h a cell beside another
-#           training (docs/benchmarks.md, "The Hopper-P variants"); seed 0: 0.50, against the CPU setting's 0.78 on it
+#           (hopper_oracle_rtd3.yml) hops as high as TD3 but on its seed 0 falls back often, and its [64, 64] heads
+#           are a sixth to a fifth of TD3's [400, 300] in width; 13 env steps/s in training, about 6.4 h a cell
+#           beside another training (docs/benchmarks.md, "The Hopper-P variants"); seed 0: 0.50, against the CPU
+#           setting's 0.78 on it
 # Same protocol as hopper_cpu.yml: 300k env steps, 10 deterministic episodes every 10k; the oracle and the
 # Markovian TD3 are hopper_cpu.yml's. A first pass runs seed 0:
 #   python -m sb3_recurrent_offpolicy.sweep run --spec benchmarks/learning/hopper_p_variants.yml --out ../runs/hopper_p --only '*_s0'
