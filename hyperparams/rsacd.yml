@@ -81,7 +81,7 @@ KeyToDoor-v0:
 # as that demands, while the temperature ran away (2.8 at 50k, 21.6 at 200k, 121 at 450k; Q values 44 -> 4470): the
 # entropy bonus drowned the rewards. The entry targets 0.7 log|A| instead, as CartPole's does: seeds 0, 1 and 2 learn
 # (41.3, 60.2 and 142.7 over 1M-1.25M, 81.4 +- 44.0; best 126, 197 and 199; temperature 0.45, 0.41 and 0.39 at the
-# end), far from 200 (solved) and from RecurrentPPO's 186.0 +- 21.8 at 5M (2 seeds).
+# end), far from 200 (solved) and from RecurrentPPO's 204.4 +- 31.5 at 5M (3 seeds).
 CartPoleNoVel-v1:
   <<: *cartpole
   n_timesteps: 25000

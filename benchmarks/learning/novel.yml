@@ -34,3 +34,4 @@ report:
     - CartPoleNoVel-v1=440.9
     - MountainCarContinuousNoVel-v0=93.2
     - MountainCarNoVel-v0=-200
+    - LunarLanderNoVel-v3=204.4
