@@ -1,9 +1,9 @@
 # Hopper-P steadiness (issue: evidence on the paper's benchmarks): the CPU setting (`--conf-file cpu`: LSTM 64, MLP
 # [64, 64], `oa`, 16 windows of 64 steps) reaches 0.67 of the oracle on HopperP-v0 by 300k steps (hopper_cpu.yml, mean
-# of 3 seeds), against the 0.7 asked, and 0.65 on the full state on its first seed (hopper_oracle_rtd3.yml; its seed 1
-# later scored 1.00): it learns to hop at TD3's pace but falls back often, so the lever tried here is the setting's
-# steadiness. Each variant keeps the 1024 transitions per update, so a cell but mlp256's costs what a hopper_cpu.yml
-# cell costs (about 2.3 h on one core):
+# of 3 seeds), against the 0.7 asked, and 0.65 on the full state on its first seed (hopper_oracle_rtd3.yml; its seeds 1
+# and 2 later scored 1.00 and 1.05): it learns to hop at TD3's pace but falls back often, so the lever tried here
+# is the setting's steadiness. Each variant keeps the 1024 transitions per update, so a cell but mlp256's costs what
+# a hopper_cpu.yml cell costs (about 2.3 h on one core):
 #   ctx16  context 16 with 64 windows: 4x as many independent starts per batch (TD3 samples 256 independent
 #          transitions); Hopper-P needs little memory (the velocities are two positions apart)
 #   normobs  rl-zoo3's observation normalisation (VecNormalize, running mean and std, rewards left as they are):
