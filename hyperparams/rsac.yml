@@ -168,8 +168,8 @@ CheetahGeneralizeEOracle-v0: *generalize
 # Verified by runs (benchmarks/learning/novel.yml, docs/benchmarks.md): PendulumNoVel-v1, -197.0 +- 7.3 over 20k-25k on
 # 3 seeds against RecurrentPPO's -281.1 +- 38.5 over 80k-100k. LunarLanderContinuousNoVel-v3, 3 seeds:
 # 137.4, -20.8 and -60.5 over 1M-1.25M (18.7 +- 85.5; seeds 1 and 2 peaked at 185 and 110), 1.8 h, 2.7 h and 1.3 h,
-# below RecurrentPPO's seeds 0 and 1 at its 5M budget (187.6 and 211.2 over 4M-5M; -103 and -133 at 1.25M). The
-# others UNVERIFIED.
+# below RecurrentPPO's 177.0 +- 33.1 over 3 seeds at its 5M budget (187.6, 211.2, 132.2 over 4M-5M; seeds 0 and 1
+# at -103 and -133 at 1.25M). The others UNVERIFIED.
 PendulumNoVel-v1:
   <<: *pendulum
   n_timesteps: 25000

@@ -35,3 +35,4 @@ report:
     - MountainCarContinuousNoVel-v0=93.2
     - MountainCarNoVel-v0=-200
     - LunarLanderNoVel-v3=204.4
+    - LunarLanderContinuousNoVel-v3=177.0
