@@ -185,7 +185,7 @@ CheetahGeneralizeEOracle-v0: *generalize
 # RecurrentPPO (`--algo ppo_lstm`). Each budget is a quarter of ppo_lstm's. UNVERIFIED here but for what
 # docs/benchmarks.md reports (RecurrentSAC is this package's measured agent on PendulumNoVel-v1, see rsac.yml;
 # MountainCarContinuousNoVel-v0, 3 seeds: reaches ppo_lstm's final return, 93.2, at 40k-50k env steps, final
-# 77.5 +- 20.7 over 60k-75k, where one evaluation collapsed on each of two seeds).
+# 77.5 +- 20.7 over 60k-75k, where one evaluation collapsed on each of two seeds; at ppo_lstm's 300k, seed 0: 94.0).
 PendulumNoVel-v1:
   <<: *pendulum
   n_timesteps: 25000
