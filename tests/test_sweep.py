@@ -83,6 +83,33 @@ def test_sweep_file_values_become_python_expressions():
     assert gru.n_timesteps == 500 and gru.variant == "gru"
 
 
+def test_the_command_lines_options_replace_the_sweep_files_variants_included(tmp_path):
+    """``run --spec F -n 1500`` trains every cell of F for 1500 steps (a quick try of a long sweep), never F's budget."""
+    from sb3_recurrent_offpolicy.sweep.__main__ import cells_to_run, parser
+
+    spec = tmp_path / "sweep.yml"
+    spec.write_text(
+        "algos: [rtd3]\nenvs: [HopperV-v0]\nseeds: [0, 1]\nn_timesteps: 300000\neval_freq: 10000\n"
+        "params: {learning_starts: 10000, gamma: 0.99}\n"
+        "variants:\n  ctx16: {n_timesteps: 200000, params: {context_length: 16, batch_size: 64}}\n"
+    )
+
+    def cells(*options):
+        return cells_to_run(parser().parse_args(["run", "--spec", str(spec), "--out", "o", *options]))
+
+    plain, tried = cells()[0], cells("-n", "1500", "--eval-freq", "500", "--params", "batch_size:8", "learning_starts:100")[0]
+    assert plain.n_timesteps == 200000 and plain.eval_freq == 10000 and plain.params["batch_size"] == "64"
+    assert tried.name == plain.name and tried.n_timesteps == 1500 and tried.eval_freq == 500
+    assert tried.params == {"learning_starts": "100", "gamma": "0.99", "context_length": "16", "batch_size": "8"}
+    assert [c.name for c in cells("--seeds", "2")] == ["rtd3_HopperV-v0_ctx16_s2"]
+    with pytest.raises(ValueError, match="names its own"):
+        cells("--variant", "mine")
+    spec.write_text("seeds: [0]\ngrids:\n  - {algos: [rtd3], envs: [HopperV-v0]}\n  - {algos: [td3], envs: [HopperV-v0]}\n")
+    assert [c.name for c in cells("--seeds", "3")] == ["rtd3_HopperV-v0_s3", "td3_HopperV-v0_s3"]
+    with pytest.raises(ValueError, match="set their own algos: pick cells with --only instead"):
+        cells("--algos", "rtd3")
+
+
 @pytest.mark.parametrize(
     "spec, message",
     [

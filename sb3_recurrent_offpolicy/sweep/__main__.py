@@ -6,7 +6,15 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from sb3_recurrent_offpolicy.sweep.cells import REPORT_KEYS, cells_from_spec, grid, parse_params, report_settings, select
+from sb3_recurrent_offpolicy.sweep.cells import (
+    REPORT_KEYS,
+    cells_from_spec,
+    grid,
+    override,
+    parse_params,
+    report_settings,
+    select,
+)
 
 
 def _run_parser(commands: argparse._SubParsersAction) -> None:
@@ -15,11 +23,14 @@ def _run_parser(commands: argparse._SubParsersAction) -> None:
         help="train the cells algos x envs x variants x seeds (each as `python -m rl_zoo3.train` does), resumably",
         description="Train every unfinished cell; rerun the same command to resume after an interruption.",
     )
-    run.add_argument("--spec", help="sweep file (YAML): algos, envs, seeds, common settings and variants")
+    run.add_argument(
+        "--spec",
+        help="sweep file (YAML): algos, envs, seeds, common settings and variants (options given here replace the file's)",
+    )
     run.add_argument("--algos", nargs="+", help="rl-zoo3 algorithm names (rtd3 rsac rsacd td3 sac dqn ...)")
     run.add_argument("--envs", nargs="+", help="env ids")
     run.add_argument("--seeds", nargs="+", type=int, help="seeds")
-    run.add_argument("-n", "--n-timesteps", type=int, default=-1, help="env steps per cell (default: the YAML entry's)")
+    run.add_argument("-n", "--n-timesteps", type=int, help="env steps per cell (default: the YAML entry's)")
     run.add_argument("--conf-file", help="rl-zoo3 hyperparameter file (default: the algorithm's own)")
     run.add_argument(
         "--params",
@@ -35,12 +46,11 @@ def _run_parser(commands: argparse._SubParsersAction) -> None:
         help="the evaluation env's kwargs, as rl-zoo3's --eval-env-kwargs (split:\"'eval'\": meta-RL held-out tasks)",
     )
     run.add_argument("--variant", default="", help="a name for this setting (part of the cell folders' names)")
-    run.add_argument("--eval-freq", type=int, default=10_000, help="env steps between evaluations (default 10000)")
-    run.add_argument("--eval-episodes", type=int, default=10, help="deterministic episodes per evaluation (default 10)")
+    run.add_argument("--eval-freq", type=int, help="env steps between evaluations (default 10000)")
+    run.add_argument("--eval-episodes", type=int, help="deterministic episodes per evaluation (default 10)")
     run.add_argument(
         "--checkpoint-freq",
         type=int,
-        default=0,
         help="env steps between checkpoints, a multiple of --eval-freq (0: each eval)",
     )
     run.add_argument(
@@ -130,40 +140,51 @@ def _report_settings(args: argparse.Namespace) -> dict:
     return settings
 
 
-def _cells(args: argparse.Namespace) -> list:
-    common = dict(
-        n_timesteps=args.n_timesteps,
-        params=parse_params(args.params),
-        env_kwargs=parse_params(args.env_kwargs),
-        eval_env_kwargs=parse_params(args.eval_env_kwargs),
-        conf_file=args.conf_file,
-        eval_freq=args.eval_freq,
-        eval_episodes=args.eval_episodes,
-        checkpoint_freq=args.checkpoint_freq,
-    )
+#: the ``run`` options that set a Cell field of the same name (``None``: not given)
+_CELL_OPTIONS = ("n_timesteps", "conf_file", "eval_freq", "eval_episodes", "checkpoint_freq")
+#: the ``run`` options of KEY:VALUE pairs, each a Cell mapping of the same name
+_PAIR_OPTIONS = ("params", "env_kwargs", "eval_env_kwargs")
+#: the ``run`` options that span the grid
+_GRID_OPTIONS = ("algos", "envs", "seeds")
+
+
+def cells_to_run(args: argparse.Namespace) -> list:
+    """The cells ``run`` trains: the command line's grid, or the sweep file's with the options given replacing its own."""
+    given = {key: getattr(args, key) for key in _CELL_OPTIONS if getattr(args, key) is not None}
+    given |= {key: parse_params(getattr(args, key)) for key in _PAIR_OPTIONS if getattr(args, key)}
+    spans = {key: getattr(args, key) for key in _GRID_OPTIONS if getattr(args, key)}
     if args.spec:
         spec = _read_spec(args.spec)
-        given = {key: getattr(args, key) for key in ("algos", "envs", "seeds") if getattr(args, key)}
-        return cells_from_spec({**spec, **given}, base=common)
-    missing = [f"--{key}" for key in ("algos", "envs", "seeds") if not getattr(args, key)]
+        if args.variant:
+            raise ValueError(f"--variant names a command-line grid's setting; the sweep file {args.spec} names its own")
+        fixed = sorted({key for sub in spec.get("grids") or [] if isinstance(sub, dict) for key in spans if key in sub})
+        if fixed:
+            raise ValueError(f"the grids of {args.spec} set their own {', '.join(fixed)}: pick cells with --only instead")
+        return override(cells_from_spec({**spec, **spans}), given)
+    missing = [f"--{key}" for key in _GRID_OPTIONS if key not in spans]
     if missing:
         raise SystemExit(f"sweep run: give {', '.join(missing)} (or a sweep file with --spec)")
     variants = {args.variant: {}} if args.variant else None
-    return grid(args.algos, args.envs, args.seeds, variants, **common)
+    return grid(args.algos, args.envs, args.seeds, variants, **given)
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m sb3_recurrent_offpolicy.sweep", description=__doc__)
-    commands = parser.add_subparsers(dest="command", required=True)
+def parser() -> argparse.ArgumentParser:
+    """The command line's parser: ``run``, ``status``, ``report`` and ``export``."""
+    top = argparse.ArgumentParser(prog="python -m sb3_recurrent_offpolicy.sweep", description=__doc__)
+    commands = top.add_subparsers(dest="command", required=True)
     _run_parser(commands)
     _status_parser(commands)
     _report_parser(commands)
-    args = parser.parse_args(argv)
+    return top
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = parser().parse_args(argv)
     if args.command == "run":
         from sb3_recurrent_offpolicy.sweep.runner import run_sweep
 
         try:
-            cells = select(_cells(args), args.only)
+            cells = select(cells_to_run(args), args.only)
         except ValueError as error:
             raise SystemExit(f"sweep run: {error}") from None
         try:

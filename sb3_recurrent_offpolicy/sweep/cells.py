@@ -215,8 +215,8 @@ def cells_from_spec(spec: Mapping[str, Any], base: Mapping[str, Any] | None = No
     values (``history_inputs: oar``), not Python expressions. ``conf_file`` may map algorithms to
     files (``{td3: baselines/td3.yml}``). ``grids``: a list of such specs, each a grid of its own that
     inherits the top-level keys, for cells that do not form one grid. ``report``: the report's settings
-    (:func:`report_settings`), top level only. ``base`` (the command line's settings) fills what the file
-    does not set.
+    (:func:`report_settings`), top level only. ``base`` fills what the file does not set (a grid's inherited
+    keys; the command line replaces the file's settings with :func:`override` instead).
     """
     unknown = set(spec) - SPEC_KEYS
     if unknown:
@@ -251,6 +251,19 @@ def cells_from_spec(spec: Mapping[str, Any], base: Mapping[str, Any] | None = No
         raise ValueError(f"The sweep names no {', '.join(missing)}: give them in the sweep file or on the command line")
     algos, envs, seeds = (fields.pop(key) for key in ("algos", "envs", "seeds"))
     return grid(algos, envs, seeds, variants or None, **fields)
+
+
+def override(cells: Iterable[Cell], fields: Mapping[str, Any]) -> list[Cell]:
+    """``cells`` with ``fields`` in place of theirs: the command line's settings over a sweep file's, variants included.
+
+    ``params``, ``env_kwargs`` and ``eval_env_kwargs`` replace the keys they name and keep each cell's others; a
+    ``conf_file`` given here is every cell's.
+    """
+    changed = []
+    for cell in cells:
+        new = {key: {**getattr(cell, key), **value} if key in _MAPPINGS else value for key, value in fields.items()}
+        changed.append(dataclasses.replace(cell, **new))
+    return changed
 
 
 def _sub_grid(sub: Mapping[str, Any], inherited: Mapping[str, Any]) -> list[Cell]:
