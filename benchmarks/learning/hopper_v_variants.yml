@@ -12,6 +12,9 @@
 #          be read from, while acting carries the state over the whole episode. The RNN runs over 128 steps per
 #          window: an update takes 1.5-2x as long (docs/benchmarks.md, "Update speed"), about 5.5 h a cell beside
 #          another training; seed 0: 162.1, 0.07 (docs/benchmarks.md, "The Hopper-V variants")
+#   gru    the paper's RNN, a GRU of 64 in place of the CPU setting's LSTM (its variant is td3-gru-64-oa); nn.GRU
+#          updates 1.7x slower at 16 windows of 64 steps on one core (docs/benchmarks.md, "Update speed"): about
+#          4 h a cell beside another training
 # Same protocol as hopper_cpu.yml: 300k env steps, 10 deterministic episodes every 10k; the oracle and the
 # Markovian TD3 are hopper_cpu.yml's. A first pass runs seed 0 of each variant:
 #   python -m sb3_recurrent_offpolicy.sweep run --spec benchmarks/learning/hopper_v_variants.yml --out ../runs/hopper_v --only '*_s0'
@@ -28,6 +31,7 @@ variants:
   oar: {params: {policy_kwargs.history_inputs: oar}}
   ctx16: {params: {context_length: 16, batch_size: 64}}
   burnin64: {params: {burn_in: 64}}
+  gru: {params: {policy_kwargs.rnn_type: gru}}
 # what `sweep report OUT --spec` this file reads: the report's normalisation, targets and comparisons
 report:
   compare:
