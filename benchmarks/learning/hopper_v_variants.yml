@@ -4,7 +4,8 @@
 # paper names and keeps the 1024 transitions per update, so a cell costs what a hopper_cpu.yml cell costs (about
 # 2.3 h on one core):
 #   oar    the previous reward joins the history inputs (the paper's oa -> oar ablation: x1.3 on Walker-P)
-#          seeds 0 and 1: 199.2 and 221.3, 0.09 and 0.10 (docs/benchmarks.md, "The Hopper-V variants")
+#          seeds 0, 1, 2: 199.2, 221.3, 742.6; 0.18 over 3 against the CPU setting's 0.16, within its spread
+#          (docs/benchmarks.md, "The Hopper-V variants")
 #   ctx16  context 16 with 64 windows (the paper's shorter-context ablation: 64 -> 5 gave x2.2 on Walker-V)
 #   burnin64  R2D2's burn-in: each window's RNN first runs over up to 64 steps of its episode before the window,
 #          with no loss on them (the windows and the losses unchanged); the CPU setting starts each window mid-episode
