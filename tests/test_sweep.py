@@ -212,6 +212,33 @@ def test_a_cell_evaluates_a_meta_rl_env_on_its_held_out_tasks(tmp_path):
     assert ran["eval_env_kwargs"] == {"split": "eval"} and not ran["env_kwargs"]  # training on the train tasks
 
 
+def test_past_the_time_limit_a_cell_checkpoints_its_current_step_stops_and_resumes_from_there(tmp_path, monkeypatch):
+    from sb3_recurrent_offpolicy.sweep import training
+
+    folder = CellFolder(tmp_path, tiny_cell(n_timesteps=600))
+    folder.claim()
+    reported = []  # the limit passes once 250 env steps are reported: between two checkpoints (every 100)
+    monkeypatch.setattr(training, "PROGRESS_EVERY", 50)
+    monkeypatch.setattr(training, "past", lambda deadline: deadline is not None and bool(reported) and reported[-1] >= 250)
+    stopped = train_cell(folder, progress=reported.append, log_output=False, deadline=0.0)
+    assert stopped["state"] == "stopped" and stopped["attempts"] == 1
+    assert folder.checkpoint["num_timesteps"] == 250 and reported[-1] == 250  # this very step, off the grid
+    np.testing.assert_array_equal(evaluations(tmp_path, folder.cell.name), [100, 200])
+
+    resumed = []
+    done = train_cell(folder, progress=resumed.append, log_output=False)  # no time limit
+    assert done["state"] == "done" and done["num_timesteps"] == 600 and done["attempts"] == 2
+    assert resumed[0] == 300  # counting on from the checkpoint at 250
+    np.testing.assert_array_equal(evaluations(tmp_path, folder.cell.name), [100, 200, 300, 400, 500, 600])
+
+
+def test_a_cell_whose_turn_comes_after_the_time_limit_does_not_start(tmp_path):
+    folder = CellFolder(tmp_path, tiny_cell(n_timesteps=300))
+    folder.claim()
+    assert train_cell(folder, log_output=False, deadline=time.time() - 1) == {}
+    assert not folder.checkpoint and not (folder.path / "logs").exists()
+
+
 def test_a_failing_training_is_recorded_with_its_error(tmp_path):
     folder = CellFolder(tmp_path, tiny_cell(env="NoSuchEnv-v0", n_timesteps=300))
     folder.claim()
@@ -286,6 +313,27 @@ def test_a_cell_that_fails_is_reported_while_the_others_finish(tmp_path):
     failed = status(tmp_path / "sw", "rtd3_NoSuchEnv-v0_s0")
     assert failed["state"] == "failed" and "not found in gym registry" in failed["error"] and failed["attempts"] == 2
     assert status(tmp_path / "sw", "rtd3_PendulumV-v0_s0")["state"] == "done"
+
+
+def test_stop_after_starts_no_cell_once_the_limit_has_passed_and_says_to_rerun(tmp_path):
+    """A 1 s limit passes while Ray and its workers start: each cell's turn comes after it (the in-process test above
+    stops a running one)."""
+    args = ["run", "--algos", "rtd3", "--envs", "PendulumV-v0", "--seeds", "0", "1", "-n", "300"]
+    args += ["--eval-freq", "100", "--eval-episodes", "1", "--params", *TINY_ARGS, "--out", "sw", "--num-cpus", "2"]
+    result = sweep(*args, "--stop-after", "1s", "--no-progress", cwd=tmp_path)
+    output = result.communicate(timeout=240)[0]
+    assert result.returncode == 75, output
+    for seed in (0, 1):
+        name = f"rtd3_PendulumV-v0_s{seed}"
+        assert status(tmp_path / "sw", name) == {} and f"not started {name}: the time limit had passed" in output, output
+    assert "0 of 2 cells finished" in output and "rerun the same command to resume" in output, output
+
+
+def test_a_bad_stop_after_is_a_clear_error(tmp_path):
+    args = ["run", "--algos", "rtd3", "--envs", "PendulumV-v0", "--seeds", "0", "--out", "sw", "--stop-after", "2x"]
+    result = sweep(*args, cwd=tmp_path)
+    output = result.communicate(timeout=60)[0]
+    assert result.returncode == 2 and "'2x' is not a positive duration: give e.g. 2h30m" in output, output
 
 
 def test_an_unknown_algorithm_is_refused_before_anything_runs(tmp_path):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 from collections.abc import Sequence
 
@@ -66,6 +67,27 @@ def _run_parser(commands: argparse._SubParsersAction) -> None:
     run.add_argument("--num-cpus", type=int, help="CPUs of the local Ray (default: all of the machine's)")
     run.add_argument("--max-retries", type=int, default=2, help="retries of a failing cell, each from its last checkpoint")
     run.add_argument("--no-progress", action="store_true", help="no progress bar")
+    run.add_argument(
+        "--stop-after",
+        type=parse_duration,
+        metavar="DURATION",
+        help="a time limit (2h30m, 45m, 90s or seconds): each running cell then checkpoints and stops, no other starts; "
+        f"exit status {EXIT_STOPPED}; rerun the same command to resume",
+    )
+
+
+#: ``run``'s exit status when the time limit (``--stop-after``) left cells to train and none failed (sysexits' EX_TEMPFAIL)
+EXIT_STOPPED = 75
+_DURATION = re.compile(r"(?:(?P<h>\d+(?:\.\d+)?)h)?(?:(?P<m>\d+(?:\.\d+)?)m)?(?:(?P<s>\d+(?:\.\d+)?)s?)?")
+
+
+def parse_duration(text: str) -> float:
+    """Seconds in a duration such as ``2h30m``, ``1.5h``, ``45m``, ``90s`` or ``600`` (seconds)."""
+    found = _DURATION.fullmatch(text.strip())
+    seconds = sum(float(found[unit] or 0) * scale for unit, scale in (("h", 3600), ("m", 60), ("s", 1))) if found else 0.0
+    if seconds <= 0:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a positive duration: give e.g. 2h30m, 45m, 90s or 600 (seconds)")
+    return seconds
 
 
 def _status_parser(commands: argparse._SubParsersAction) -> None:
@@ -197,10 +219,14 @@ def main(argv: Sequence[str] | None = None) -> int:
                 num_cpus=args.num_cpus,
                 max_retries=args.max_retries,
                 show_progress=not args.no_progress,
+                stop_after=args.stop_after,
             )
         except KeyboardInterrupt:
             return 130
-        return 0 if all(status.get("state") == "done" for status in statuses.values()) else 1
+        states = [status.get("state") for status in statuses.values()]
+        if all(state == "done" for state in states):
+            return 0
+        return 1 if "failed" in states else EXIT_STOPPED
     from sb3_recurrent_offpolicy.sweep.report import export, status_lines, write_report
 
     try:

@@ -5,7 +5,9 @@ threads, seeds and patched rl-zoo3 never meet another cell's), asking for ``cpus
 ``gpus_per_run`` GPUs (fractions pack several trainings onto one GPU, as the paper did). A failing
 task is retried by Ray up to ``max_retries`` times, each attempt resuming from the cell's last
 checkpoint; then the cell is recorded as failed and the others go on. Finished cells are skipped, so
-rerunning the same command after an interruption continues where the sweep stopped.
+rerunning the same command after an interruption continues where the sweep stopped. A time limit
+(``stop_after``, for a sweep inside a job of limited wall time) stops each running cell at a checkpoint
+of its current step and starts no cell after it, so the next run loses nothing.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import os
 import signal
 import sys
 import tempfile
+import time
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
@@ -64,8 +67,10 @@ def _pending(folder: CellFolder, budget: int | None) -> bool:
     return budget is not None and budget > int(status.get("num_timesteps", 0))
 
 
-def _cell_task(cwd: str, out: str, cell_data: dict[str, Any], num_threads: int, tracker: Any) -> dict[str, Any]:
-    """A Ray task: train one cell (in its own worker process), reporting progress to ``tracker``.
+def _cell_task(
+    cwd: str, out: str, cell_data: dict[str, Any], num_threads: int, tracker: Any, deadline: float | None
+) -> dict[str, Any]:
+    """A Ray task: train one cell (in its own worker process) until ``deadline``, reporting progress to ``tracker``.
 
     It runs in the sweep command's working directory ``cwd``, so that relative paths (the output
     directory, hyperparameter files) mean what they meant where the command was typed.
@@ -81,7 +86,7 @@ def _cell_task(cwd: str, out: str, cell_data: dict[str, Any], num_threads: int, 
     def progress(steps: int) -> None:
         tracker.update.remote(cell.name, steps)
 
-    return train_cell(CellFolder(out, cell), num_threads=num_threads, progress=progress)
+    return train_cell(CellFolder(out, cell), num_threads=num_threads, progress=progress, deadline=deadline)
 
 
 class _Progress:
@@ -148,6 +153,7 @@ def run_sweep(
     num_cpus: int | None = None,
     max_retries: int = 2,
     show_progress: bool = True,
+    stop_after: float | None = None,
 ) -> dict[str, dict[str, Any]]:
     """Train every unfinished cell of ``cells`` under ``out``; return each cell's status by name.
 
@@ -159,7 +165,13 @@ def run_sweep(
     :param num_cpus: CPUs of the local Ray (``None``: all of the machine's)
     :param max_retries: attempts after the first, per cell, each resuming from its last checkpoint
     :param show_progress: a progress bar (cells done / running / failed / pending, env steps, ETA)
+    :param stop_after: a time limit in seconds from now (``None``: none): past it each running cell checkpoints
+        at the end of its current env step and stops (state ``stopped``), and no other cell starts; rerunning
+        resumes them
     """
+    if stop_after is not None and stop_after <= 0:
+        raise ValueError(f"stop_after must be a positive number of seconds, not {stop_after}")
+    deadline = time.time() + stop_after if stop_after is not None else None
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     check_algorithms(cells)
@@ -194,7 +206,7 @@ def run_sweep(
                     max_retries=max_retries,
                     retry_exceptions=True,
                     name=folder.cell.name,
-                ).remote(os.getcwd(), str(out), folder.cell.to_json(), max(1, int(cpus_per_run)), tracker): folder
+                ).remote(os.getcwd(), str(out), folder.cell.to_json(), max(1, int(cpus_per_run)), tracker, deadline): folder
                 for folder in todo
             }
             total = sum(budgets[f.cell.name] or 0 for f in folders)
@@ -209,10 +221,13 @@ def run_sweep(
                 ray.shutdown()
             for folder in todo:  # the workers are gone: `sweep status` must not say running
                 folder.mark_interrupted_if_running()
-        failed = [name for name, status in statuses.items() if status.get("state") != "done"]
+        left = [name for name, status in statuses.items() if status.get("state") != "done"]
+        failed = [name for name in left if statuses[name].get("state") == "failed"]
+        stopped = [name for name in left if name not in failed]
         print(
-            f"sweep {out}: {len(cells) - len(failed)} of {len(cells)} cells finished"
+            f"sweep {out}: {len(cells) - len(left)} of {len(cells)} cells finished"
             + (f"; failed: {failed}" if failed else "")
+            + (f"; stopped or not started at the time limit (rerun the same command to resume): {stopped}" if stopped else "")
         )
         return statuses
 
@@ -310,8 +325,16 @@ def _wait(
             name = folder.cell.name
             try:
                 statuses[name] = ray.get(ref)
-                n_done += 1
-                bar.write(f"done    {name}: {statuses[name]['num_timesteps']} env steps, {statuses[name]['wall_time']:.0f} s")
+                state = statuses[name].get("state")
+                if state == "done":
+                    n_done += 1
+                    steps, wall = statuses[name]["num_timesteps"], statuses[name]["wall_time"]
+                    bar.write(f"done    {name}: {steps} env steps, {wall:.0f} s")
+                elif state == "stopped":
+                    steps = folder.checkpoint.get("num_timesteps", 0)
+                    bar.write(f"stopped {name} at the time limit: checkpoint at {steps} env steps")
+                else:  # its turn came after the time limit
+                    bar.write(f"not started {name}: the time limit had passed")
             except ray.exceptions.RayError as error:
                 cause = getattr(error, "cause", None) or error
                 # the worker recorded its traceback; a crashed worker (killed, out of memory) could not

@@ -44,6 +44,15 @@ CHECKPOINT_FILE = "checkpoint.json"
 PROGRESS_EVERY = 500
 
 
+class TimeLimitReached(Exception):
+    """Raised from inside a training once it checkpointed past the sweep's time limit: the cell stops there, resumable."""
+
+
+def past(deadline: float | None) -> bool:
+    """Whether the sweep's time limit ``deadline`` (seconds since the epoch; ``None``: none) has passed."""
+    return deadline is not None and time.time() >= deadline
+
+
 def write_json(path: Path, data: dict[str, Any]) -> None:
     """Write ``data`` to ``path`` atomically (a reader sees the old or the new file, never half of one)."""
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
@@ -164,11 +173,20 @@ def _restore_eval_history(eval_callback: Any, history: dict[str, np.ndarray]) ->
     eval_callback.last_mean_reward = means[-1] if means else -np.inf
 
 
-def _make_callback(folder: CellFolder, manager: Any, eval_callback: Any, before: dict[str, Any], total: int, progress: Any):
+def _make_callback(
+    folder: CellFolder,
+    manager: Any,
+    eval_callback: Any,
+    before: dict[str, Any],
+    total: int,
+    progress: Any,
+    deadline: float | None,
+):
     from stable_baselines3.common.callbacks import BaseCallback
 
     class SweepCallback(BaseCallback):
-        """Checkpoints every ``Cell.every`` env steps (once the step is stored) and at the end; reports the env steps done."""
+        """Checkpoints every ``Cell.every`` env steps (once the step is stored), at the end and, past the sweep's time
+        limit, at once before stopping the training; reports the env steps done."""
 
         def __init__(self) -> None:
             super().__init__()
@@ -208,6 +226,9 @@ def _make_callback(folder: CellFolder, manager: Any, eval_callback: Any, before:
             if self.due:
                 self._save()
                 self.due = False
+            if past(deadline):  # stop here, at a checkpoint of this very step: nothing trained so far is lost
+                self._save()
+                raise TimeLimitReached(f"{folder.cell.name}: the sweep's time limit, at {self.num_timesteps} env steps")
 
         def _on_training_end(self) -> None:
             self._save()
@@ -243,8 +264,13 @@ def _replaced(owner: type, name: str, make: Callable[[Callable], Callable]) -> I
 
 
 @contextlib.contextmanager
-def zoo_hooks(folder: CellFolder, progress: Callable[[int], None] | None = None) -> Iterator[dict[str, Any]]:
-    """Wrap rl-zoo3's ExperimentManager for ``folder``'s cell while the block runs; yields what the run reported."""
+def zoo_hooks(
+    folder: CellFolder, progress: Callable[[int], None] | None = None, deadline: float | None = None
+) -> Iterator[dict[str, Any]]:
+    """Wrap rl-zoo3's ExperimentManager for ``folder``'s cell while the block runs; yields what the run reported.
+
+    Past ``deadline`` (seconds since the epoch) the training checkpoints and raises :class:`TimeLimitReached`.
+    """
     from rl_zoo3.exp_manager import ExperimentManager
     from stable_baselines3.common.callbacks import EvalCallback
 
@@ -282,7 +308,7 @@ def zoo_hooks(folder: CellFolder, progress: Callable[[int], None] | None = None)
                     return None
                 self.n_timesteps = total - model.num_timesteps
                 _continue_count(model)
-            callback = _make_callback(folder, self, evals[0], before, total, progress)
+            callback = _make_callback(folder, self, evals[0], before, total, progress, deadline)
             self.callbacks.append(callback)
             for counted in (evals[0], callback):  # evaluations and checkpoints stay on the grid of env steps
                 counted.n_calls = model.num_timesteps // model.n_envs
@@ -319,6 +345,7 @@ def train_cell(
     num_threads: int = 1,
     progress: Callable[[int], None] | None = None,
     log_output: bool = True,
+    deadline: float | None = None,
 ) -> dict[str, Any]:
     """Train ``folder``'s cell to its budget, from its last checkpoint if it has one; return its status.
 
@@ -328,11 +355,16 @@ def train_cell(
     :param progress: called with the env steps done, every few hundred steps
     :param log_output: send stdout/stderr to the cell's ``train.log`` (a whole process's output: for a
         worker process that runs one cell)
+    :param deadline: the sweep's time limit, in seconds since the epoch: past it the training checkpoints at
+        the end of its current step and stops, recorded as ``stopped`` (resumable as an interrupted cell); a
+        cell whose turn comes after it does not start, and its folder is left as it was
     """
     import rl_zoo3.train
 
     import sb3_recurrent_offpolicy.zoo  # noqa: F401  (registers the algorithms without the start-up hook)
 
+    if past(deadline):
+        return folder.status
     attempts = int(folder.status.get("attempts", 0)) + 1
     folder.update_status(state="running", attempts=attempts, error=None, host=os.uname().nodename, started=time.time())
     model = folder.checkpoint_model()
@@ -343,9 +375,11 @@ def train_cell(
             if log_output:
                 stack.enter_context(_output_to(folder.path / "train.log"))
                 print(f"==== attempt {attempts}: python -m {' '.join(argv)}", flush=True)
-            report = stack.enter_context(zoo_hooks(folder, progress))
+            report = stack.enter_context(zoo_hooks(folder, progress, deadline))
             sys.argv = argv
             rl_zoo3.train.train()
+    except TimeLimitReached:
+        return folder.update_status(state="stopped")
     except (KeyboardInterrupt, SystemExit):  # the sweep was stopped (Ray ends its workers with SIGTERM)
         folder.update_status(state="interrupted")
         raise
