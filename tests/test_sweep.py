@@ -315,17 +315,23 @@ def test_a_cell_that_fails_is_reported_while_the_others_finish(tmp_path):
     assert status(tmp_path / "sw", "rtd3_PendulumV-v0_s0")["state"] == "done"
 
 
-def test_stop_after_starts_no_cell_once_the_limit_has_passed_and_says_to_rerun(tmp_path):
-    """A 1 s limit passes while Ray and its workers start: each cell's turn comes after it (the in-process test above
-    stops a running one)."""
-    args = ["run", "--algos", "rtd3", "--envs", "PendulumV-v0", "--seeds", "0", "1", "-n", "300"]
-    args += ["--eval-freq", "100", "--eval-episodes", "1", "--params", *TINY_ARGS, "--out", "sw", "--num-cpus", "2"]
-    result = sweep(*args, "--stop-after", "1s", "--no-progress", cwd=tmp_path)
-    output = result.communicate(timeout=240)[0]
+def test_stop_after_stops_the_running_cell_at_its_current_step_and_starts_no_other(tmp_path):
+    """One CPU, two cells too long to finish: the limit passes while the first trains, which checkpoints the env step
+    it is at and stops; the second's turn comes after the limit. 60 s leaves Ray and the first worker time to start
+    (28 s beside two trainings on 2 cores); the in-process tests above stop and resume a cell at a given step."""
+    args = ["run", "--algos", "rtd3", "--envs", "PendulumV-v0", "--seeds", "0", "1", "-n", "1000000"]
+    args += ["--eval-freq", "1000", "--eval-episodes", "1", "--params", *TINY_ARGS, "--out", "sw", "--num-cpus", "1"]
+    result = sweep(*args, "--stop-after", "60s", "--no-progress", cwd=tmp_path)
+    output = result.communicate(timeout=300)[0]
     assert result.returncode == 75, output
-    for seed in (0, 1):
-        name = f"rtd3_PendulumV-v0_s{seed}"
-        assert status(tmp_path / "sw", name) == {} and f"not started {name}: the time limit had passed" in output, output
+    names = [f"rtd3_PendulumV-v0_s{seed}" for seed in (0, 1)]
+    states = {name: status(tmp_path / "sw", name).get("state") for name in names}
+    assert sorted(states.values(), key=str) == [None, "stopped"], output
+    stopped, other = sorted(names, key=lambda name: states[name] != "stopped")
+    steps = json.loads((tmp_path / "sw" / stopped / "checkpoint.json").read_text())["num_timesteps"]
+    assert steps > 0 and f"stopped {stopped} at the time limit: checkpoint at {steps} env steps" in output, output
+    assert (tmp_path / "sw" / stopped / "checkpoints" / f"{steps:012d}" / "model.zip").is_file()
+    assert status(tmp_path / "sw", other) == {} and f"not started {other}: the time limit had passed" in output, output
     assert "0 of 2 cells finished" in output and "rerun the same command to resume" in output, output
 
 
