@@ -324,14 +324,14 @@ def test_stop_after_stops_the_running_cell_at_its_current_step_and_starts_no_oth
     result = sweep(*args, "--stop-after", "60s", "--no-progress", cwd=tmp_path)
     output = result.communicate(timeout=300)[0]
     assert result.returncode == 75, output
+    out = tmp_path / "sw"
     names = [f"rtd3_PendulumV-v0_s{seed}" for seed in (0, 1)]
-    states = {name: status(tmp_path / "sw", name).get("state") for name in names}
-    assert sorted(states.values(), key=str) == [None, "stopped"], output
-    stopped, other = sorted(names, key=lambda name: states[name] != "stopped")
-    steps = json.loads((tmp_path / "sw" / stopped / "checkpoint.json").read_text())["num_timesteps"]
+    stopped, other = sorted(names, key=lambda name: status(out, name).get("state") != "stopped")
+    assert status(out, stopped).get("state") == "stopped" and status(out, other) == {}, output
+    steps = json.loads((out / stopped / "checkpoint.json").read_text())["num_timesteps"]
     assert steps > 0 and f"stopped {stopped} at the time limit: checkpoint at {steps} env steps" in output, output
-    assert (tmp_path / "sw" / stopped / "checkpoints" / f"{steps:012d}" / "model.zip").is_file()
-    assert status(tmp_path / "sw", other) == {} and f"not started {other}: the time limit had passed" in output, output
+    assert (out / stopped / "checkpoints" / f"{steps:012d}" / "model.zip").is_file()
+    assert f"not started {other}: the time limit had passed" in output, output
     assert "0 of 2 cells finished" in output and "rerun the same command to resume" in output, output
 
 
