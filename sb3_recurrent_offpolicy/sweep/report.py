@@ -97,7 +97,7 @@ def load_runs(out: Path, source: str = "") -> tuple[list[Run], list[str]]:
     for folder, cell in _cell_folders(out):
         status = read_json(folder / STATUS_FILE)
         if not _finished(folder, status):
-            unfinished.append(status_line(folder, cell, swept))
+            unfinished.append(status_line(folder, cell, status, swept))
             continue
         with np.load(folder / EVALUATIONS_FILE) as data:
             successes = data["successes"].mean(axis=1) if "successes" in data else None
@@ -398,22 +398,22 @@ def status_lines(out: str | Path, expected: Sequence[Cell] = (), only: Sequence[
     found = _cell_folders(Path(out))
     names = {cell.name for _, cell in found}
     swept = sweep_holder(out) is not None
-    lines = [(cell.name, status_line(folder, cell, swept)) for folder, cell in found]
+    lines = [(cell.name, status_line(folder, cell, read_json(folder / STATUS_FILE), swept)) for folder, cell in found]
     lines += [(cell.name, f"{cell.name} | pending") for cell in expected if cell.name not in names]
     return [line for name, line in lines if matches(name, only)]
 
 
-def status_line(folder: Path, cell: Cell, swept: bool) -> str:
-    """Where the cell in ``folder`` stands: state, env steps done (at the newest checkpoint while unfinished) of
-    the budget, attempts, the latest and the best evaluation, wall time and env steps/s so far (with the time
-    the rest of an unfinished budget takes at the rate since the checkpoint before the newest: the whole run's
-    includes the fast warm-up before ``learning_starts``), and a failed cell's last error line.
+def status_line(folder: Path, cell: Cell, status: dict[str, Any], swept: bool) -> str:
+    """Where the cell in ``folder`` (its ``status.json`` read as ``status``) stands: state, env steps done (at
+    the newest checkpoint while unfinished) of the budget, attempts, the latest and the best evaluation, wall
+    time and env steps/s so far (with the time the rest of an unfinished budget takes at the rate since the
+    checkpoint before the newest: the whole run's includes the fast warm-up before ``learning_starts``), and a
+    failed cell's last error line.
 
     ``swept``: whether a sweep holds the output directory's lock. Without one, a cell recorded as running
     was left so by a sweep stopped too hard to say (killed, its machine shut down): it is shown as
     ``interrupted``, as the next ``sweep run`` records it before resuming it.
     """
-    status = read_json(folder / STATUS_FILE)
     state = status.get("state", "not started")
     if state == "running" and not swept:
         state = "interrupted"
