@@ -15,10 +15,10 @@
 #   mlp256  the paper's MLP heads, [256, 256], on the CPU setting's LSTM 64 and batch: the full-state check
 #           (hopper_oracle_rtd3.yml) hops as high as TD3 but on its seed 0 falls back often, and its [64, 64] heads
 #           are a sixth to a fifth of TD3's [400, 300] in width; 13 env steps/s in training, about 6.4 h a cell
-#           beside another training (docs/benchmarks.md, "The Hopper-P variants"); seed 0: 0.50, against the CPU
-#           setting's 0.78 on it
+#           beside another training
 # Same protocol as hopper_cpu.yml: 300k env steps, 10 deterministic episodes every 10k; the oracle and the
-# Markovian TD3 are hopper_cpu.yml's. A first pass runs seed 0:
+# Markovian TD3 are hopper_cpu.yml's; the results are in docs/benchmarks.md ("The Hopper-P variants").
+# A first pass runs seed 0:
 #   python -m sb3_recurrent_offpolicy.sweep run --spec benchmarks/learning/hopper_p_variants.yml --out ../runs/hopper_p --only '*_s0'
 #   python -m sb3_recurrent_offpolicy.sweep report ../runs/hopper_p --spec benchmarks/learning/hopper_p_variants.yml
 algos: [rtd3]
