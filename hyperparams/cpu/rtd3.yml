@@ -8,9 +8,10 @@
 # ratio stays, except where the paper's budget is far beyond 300k steps (Cheetah-Vel).
 # Status: the Hopper-V/-P runs are in docs/benchmarks.md ("Learning: the occlusion benchmark on a CPU"), the
 # Semi-Circle and Wind runs in "Learning: the meta-RL point robots on a CPU", the Cheetah-Vel runs (CheetahVel-v0 and
-# CheetahVelOracle-v0) in "Learning: Cheetah-Vel on a CPU", HopperOracle-v0 in the first, CheetahP-v0 and CheetahV-v0
-# in "Learning: Cheetah, Walker and Ant on a CPU"; the other entries (Walker, Ant, CheetahOracle-v0, the point
-# robots' Oracle ids) are UNVERIFIED here (the sweep of the locomotion ones: benchmarks/learning/locomotion_cpu.yml).
+# CheetahVelOracle-v0) in "Learning: Cheetah-Vel on a CPU", HopperOracle-v0 in the first, CheetahP-v0, CheetahV-v0,
+# WalkerP-v0 and WalkerV-v0 (one seed so far: it does not learn to walk in 300k steps) in "Learning: Cheetah, Walker
+# and Ant on a CPU"; the other entries (Ant, CheetahOracle-v0, WalkerOracle-v0, the point robots' Oracle ids) are
+# UNVERIFIED here (the sweep of the locomotion ones: benchmarks/learning/locomotion_cpu.yml).
 #
 # Conventions as in hyperparams/rtd3.yml (rl-zoo3's): `policy_kwargs` is a Python expression, every other key
 # that rl-zoo3 does not consume goes to RecurrentTD3(...); a training ratio r < 1 is train_freq 1/r, gradient_steps 1.
